@@ -1,0 +1,26 @@
+# screwflow_warnings: the warning set of every first-party target.
+add_library(screwflow_warnings INTERFACE)
+target_compile_options(screwflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                    -Wnon-virtual-dtor)
+if(SCREWFLOW_WERROR)
+  target_compile_options(screwflow_warnings INTERFACE -Werror)
+endif()
+if(SCREWFLOW_SANITIZE)
+  target_compile_options(screwflow_warnings INTERFACE -fsanitize=address,undefined
+                                                      -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(screwflow_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+install(TARGETS screwflow_warnings EXPORT screwflowTargets)
+
+# screwflow_add_library(NAME SOURCES... LINKS...): one module library.
+function(screwflow_add_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(screwflow_${name} ${M_SOURCES})
+  add_library(screwflow::${name} ALIAS screwflow_${name})
+  target_include_directories(screwflow_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(screwflow_${name} PUBLIC ${M_PUBLIC} PRIVATE screwflow_warnings ${M_PRIVATE})
+  set_property(GLOBAL APPEND PROPERTY SCREWFLOW_MODULES screwflow_${name})
+endfunction()

@@ -1,0 +1,96 @@
+#pragma once
+// The fully developed rigid-plug model: CaseSpec in, SolveResult out.
+// solve() never throws for a case that passed validate_case(); failure is a status and a message.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "screwflow/case.hpp"
+#include "screwflow/kinematics.hpp"
+
+namespace screwflow {
+
+enum class Status {
+  converged,   // a plug angle phi_b > 0 was found
+  stick,       // no solution with phi_b > 0: the plug co-rotates, zero discharge
+  infeasible,  // the posed problem has no solution (e.g. the printed balances)
+  failed,      // the numerical solver failed; see message
+};
+const char* to_string(Status s);
+
+// Pressure moments per unit dtheta (../shared/PHYSICS.md "Notation"):
+//   Pb_k = int_0^p zeta^k P_b dzeta, Ps_k likewise (k = 0, 1),
+//   Plw_k = int_{r_s}^{r_b} r^k P_lw dr, Ptw_k likewise (k = 0, 1, 2),
+//   pbar = the side-face normal-pressure resultant (the paper's P-bar).
+// Units: Pa m^(k+1) (scaled results use a mean barrel pressure of 1).
+struct PressureMoments {
+  double pb0 = 0, pb1 = 0;
+  double ps0 = 0, ps1 = 0;
+  double plw0 = 0, plw1 = 0, plw2 = 0;
+  double ptw0 = 0, ptw1 = 0, ptw2 = 0;
+  double pbar = 0;
+};
+
+// Nodal pressures, piecewise linear between nodes. zeta is the axial depth below the leading flight
+// (0 ... p); r runs from r_s to r_b on the flights.
+struct PressureProfiles {
+  std::vector<double> zeta_m;    // nodes on barrel and shaft
+  std::vector<double> barrel;
+  std::vector<double> shaft;
+  std::vector<double> r_m;       // nodes on the flights
+  std::vector<double> leading;   // P_lw(r)
+  std::vector<double> trailing;  // P_tw(r), the pushing flight
+};
+
+// The six balances of the wedge element and the exact relation (Tz) - h (Fz), per unit dtheta.
+struct BalanceResiduals {
+  double fr = 0, ft = 0, fz = 0;
+  double tr = 0, tt = 0, tz = 0;
+  double exact = 0;
+};
+
+struct SolverInfo {
+  int iterations = 0;
+  double seconds = 0.0;
+  std::string message;
+};
+
+struct PhiBounds {
+  double phi_b_min_rad = 0.0;
+  double phi_b_max_rad = 0.0;
+  double discharge_min_m3_s = 0.0;  // bulk
+  double discharge_max_m3_s = 0.0;
+};
+
+struct SolveResult {
+  std::string name;
+  Closure closure = Closure::frictionless;  // the closure actually used
+  Status status = Status::failed;
+  std::string message;
+
+  double phi_b_rad = 0.0;
+  PlugKinematics kinematics;
+  Discharge discharge;
+
+  std::optional<double> k;  // closed forms: cos(phi) - K sin(phi) = M
+  std::optional<double> m;
+  std::optional<PhiBounds> bounds;
+
+  PressureMoments moments;  // normalised: mean barrel pressure = 1
+  PressureProfiles profiles;
+  BalanceResiduals residuals;
+  SolverInfo solver;
+
+  // Drive torque on one pitch of screw, and omega times it, per unit mean barrel pressure.
+  double torque_per_pressure_m3 = 0.0;
+  double power_per_pressure_m3_s = 0.0;
+  std::optional<double> torque_n_m;  // when operation.barrel_pressure_pa is given
+  std::optional<double> power_w;
+
+  bool usable() const { return status == Status::converged || status == Status::stick; }
+};
+
+SolveResult solve(const CaseSpec& c);
+
+}  // namespace screwflow

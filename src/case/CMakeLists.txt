@@ -1,0 +1,4 @@
+screwflow_add_module(case
+  SOURCES reader.cpp load_case.cpp section_dem.cpp section_conveyor.cpp validate.cpp names.cpp
+  PUBLIC screwflow::core
+  PRIVATE tomlplusplus::tomlplusplus fmt::fmt)

@@ -1,0 +1,39 @@
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "screwflow/case_io.hpp"
+
+namespace screwflow {
+
+// Rules across sections, checked after parsing (and by library users who build a CaseSpec in code).
+void validate_case(const CaseSpec& c) {
+  const auto& g = c.geometry;
+  const auto bad = [&](const char* key, double v, const std::string& rule) {
+    throw InputError(c.source.empty() ? "(case)" : c.source, key, fmt::format("{}", v), rule);
+  };
+  const auto finite = [&](const char* key, double v) {
+    if (!std::isfinite(v)) bad(key, v, "must be a finite number");
+  };
+  finite("geometry.barrel_diameter", 2 * g.barrel_radius_m);
+  finite("geometry.shaft_diameter", 2 * g.shaft_radius_m);
+  finite("geometry.pitch", g.pitch_m);
+  if (!(g.barrel_radius_m > 0)) bad("geometry.barrel_diameter", 2 * g.barrel_radius_m, "must be > 0");
+  if (!(g.shaft_radius_m >= 0)) bad("geometry.shaft_diameter", 2 * g.shaft_radius_m, "must be >= 0");
+  if (!(g.shaft_radius_m < g.barrel_radius_m))
+    bad("geometry.shaft_diameter", 2 * g.shaft_radius_m, "must be smaller than geometry.barrel_diameter");
+  if (!(g.pitch_m > 0)) bad("geometry.pitch", g.pitch_m, "must be > 0");
+  const auto& m = c.material;
+  if (!(m.solid_fraction > 0 && m.solid_fraction <= 1))
+    bad("material.solid_fraction", m.solid_fraction, "must be in (0, 1]");
+  if (!(m.particle_density_kg_m3 > 0) || !std::isfinite(m.particle_density_kg_m3))
+    bad("material.particle_density", m.particle_density_kg_m3, "must be a finite number > 0");
+  const auto& f = c.friction;
+  for (auto [key, v] : {std::pair{"friction.barrel", f.barrel}, std::pair{"friction.shaft", f.shaft},
+                        std::pair{"friction.flight", f.flight}})
+    if (!(v >= 0) || !std::isfinite(v)) bad(key, v, "must be a finite number >= 0");
+  if (!(c.operation.speed_rad_s > 0) || !std::isfinite(c.operation.speed_rad_s))
+    bad("operation.speed_rad_s", c.operation.speed_rad_s, "must be a finite number > 0");
+}
+
+}  // namespace screwflow

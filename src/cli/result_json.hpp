@@ -1,0 +1,23 @@
+#pragma once
+// SolveResult -> JSON (the `solve --json` schema) and the readable table.
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "screwflow/case.hpp"
+#include "screwflow/solve.hpp"
+
+namespace screwflow::cli {
+
+nlohmann::json case_json(const CaseSpec& c);
+nlohmann::json result_json(const CaseSpec& c, const SolveResult& r);
+std::string result_table(const CaseSpec& c, const SolveResult& r);
+
+// Throws std::runtime_error naming the first NaN or infinite number in j (path like a.b[3]).
+void require_finite(const nlohmann::json& j, const std::string& path = "");
+
+// Flattens nested objects to dotted keys (arrays are left out); for CSV rows.
+void flatten(const nlohmann::json& j, const std::string& prefix, nlohmann::json& out);
+
+}  // namespace screwflow::cli

@@ -1,0 +1,1 @@
+screwflow_add_module(core SOURCES geometry.cpp kinematics.cpp)

@@ -1,0 +1,132 @@
+// solve(): dispatch to the closure asked for, then fill the common result fields.
+
+#include "screwflow/solve.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "screwflow/case_io.hpp"
+#include "screwflow/closed_form.hpp"
+
+namespace screwflow {
+
+const char* to_string(Status s) {
+  switch (s) {
+    case Status::converged: return "converged";
+    case Status::stick: return "stick";
+    case Status::infeasible: return "infeasible";
+    case Status::failed: return "failed";
+  }
+  return "?";
+}
+
+namespace {
+
+// (Fz), (Tz) and the exact relation (Tz) - h (Fz), e_z parts of ../shared/PHYSICS.md.
+void ez_residuals(const Geometry& g, const Friction& f, double phi, const PressureMoments& m,
+                  BalanceResiduals& r) {
+  const double rb = g.barrel_radius_m, rs = g.shaft_radius_m, h = g.lead_m();
+  const double as = g.helix_angle_rad(rs);
+  r.fz = -f.barrel * rb * std::sin(phi) * m.pb0 - f.shaft * rs * std::sin(as) * m.ps0 +
+         (m.ptw1 - m.plw1) - f.flight * h * (m.plw0 + m.ptw0);
+  r.tz = -f.barrel * rb * rb * std::cos(phi) * m.pb0 + f.shaft * rs * rs * std::cos(as) * m.ps0 +
+         h * (m.ptw1 - m.plw1) + f.flight * (m.plw2 + m.ptw2);
+  r.exact = f.barrel * rb * rb * m.pb0 * std::cos(phi + g.barrel_helix_angle_rad()) /
+                std::cos(g.barrel_helix_angle_rad()) -
+            f.shaft * rs * std::hypot(rs, h) * m.ps0 -
+            f.flight * (m.plw2 + m.ptw2 + h * h * (m.plw0 + m.ptw0));
+}
+
+void fill_common(const CaseSpec& c, SolveResult& r) {
+  const auto& g = c.geometry;
+  const double omega = c.operation.speed_rad_s;
+  r.kinematics = plug_kinematics(g, omega, r.phi_b_rad);
+  r.discharge = discharge(g, c.material.solid_fraction, c.material.particle_density_kg_m3, omega,
+                          r.kinematics.axial_velocity_m_s);
+  // Drive torque on one pitch: 2 pi times the barrel friction torque per unit dtheta, which (Tz)
+  // equates to the screw's torque on the plug; per unit mean barrel pressure, Pb0 = p.
+  const double rb = g.barrel_radius_m;
+  r.torque_per_pressure_m3 = r.status == Status::converged
+                                 ? 2 * kPi * c.friction.barrel * rb * rb * std::cos(r.phi_b_rad) *
+                                       r.moments.pb0
+                                 : 0.0;
+  r.power_per_pressure_m3_s = omega * r.torque_per_pressure_m3;
+  if (c.operation.barrel_pressure_pa) {
+    r.torque_n_m = r.torque_per_pressure_m3 * *c.operation.barrel_pressure_pa;
+    r.power_w = r.power_per_pressure_m3_s * *c.operation.barrel_pressure_pa;
+  }
+}
+
+void solve_closed(const CaseSpec& c, SolveResult& r, const ClosedForm& cf, PushShape push,
+                  double lateral_ratio) {
+  r.k = cf.k;
+  r.m = cf.m;
+  const auto phi = solve_closed_form(cf.k, cf.m);
+  if (!phi) {
+    r.status = Status::stick;
+    r.phi_b_rad = 0.0;
+    r.message = cf.self_locking ? "flights self-lock: the push cannot drive the plug (stick)"
+                                : "M >= 1: no plug angle phi_b > 0 satisfies the balances (stick)";
+    return;
+  }
+  r.status = Status::converged;
+  r.phi_b_rad = *phi;
+  r.moments = isotropic_moments(c.geometry, c.friction, push, lateral_ratio, *phi);
+  ez_residuals(c.geometry, c.friction, *phi, r.moments, r.residuals);
+  r.message = "closed form";
+}
+
+}  // namespace
+
+SolveResult solve(const CaseSpec& c) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& f = c.friction;
+  if (f.barrel == 0 && f.shaft == 0 && f.flight == 0)
+    throw InputError(c.source, "friction", "all 0",
+                     "at least one friction coefficient must be > 0 (with no friction at all "
+                     "phi_b is undetermined)");
+  SolveResult r;
+  r.name = c.name;
+  const bool screw_frictionless = f.shaft == 0 && f.flight == 0;
+  r.closure = screw_frictionless ? Closure::frictionless : c.model.closure;
+  switch (r.closure) {
+    case Closure::frictionless: {
+      // cot(phi_b) = tan(alpha_b): K = tan(alpha_b), M = 0 (exact for any pressure shape).
+      Friction frictionless_screw{f.barrel, 0.0, 0.0};
+      solve_closed(c, r, isotropic_coefficients(c.geometry, frictionless_screw, PushShape::line),
+                   PushShape::line, 1.0);
+      if (f.barrel == 0) {
+        r.status = Status::stick;
+        r.phi_b_rad = 0;
+        r.message = "no barrel friction: the plug co-rotates with the screw (stick)";
+      } else {
+        r.message = screw_frictionless ? "closed form, frictionless screw"
+                                       : "closed form, screw friction ignored by this closure";
+      }
+      break;
+    }
+    case Closure::isotropic:
+      solve_closed(c, r, isotropic_coefficients(c.geometry, f, c.model.push), c.model.push, 1.0);
+      break;
+    case Closure::lateral_stress:
+      solve_closed(c, r,
+                   isotropic_coefficients(c.geometry, f, c.model.push, c.model.lateral_stress_ratio),
+                   c.model.push, c.model.lateral_stress_ratio);
+      break;
+    case Closure::darnell_mol:
+      solve_closed(c, r, darnell_mol_coefficients(c.geometry, f), PushShape::line, 1.0);
+      break;
+    case Closure::least_squares:
+    case Closure::bounds:
+    case Closure::paper:
+      r.status = Status::failed;
+      r.message = std::string("closure '") + to_string(r.closure) + "' is not implemented yet";
+      break;
+  }
+  fill_common(c, r);
+  r.solver.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (r.solver.message.empty()) r.solver.message = r.message;
+  return r;
+}
+
+}  // namespace screwflow

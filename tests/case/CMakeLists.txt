@@ -1,0 +1,1 @@
+screwflow_add_test(case SOURCES test_load_case.cpp LINKS screwflow::case)

@@ -1,0 +1,130 @@
+#include <cmath>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "screwflow/case_io.hpp"
+
+using namespace screwflow;
+
+namespace {
+const char* kGood = R"(
+name = "t"
+[geometry]
+barrel_diameter = 0.038
+shaft_diameter = 0.013
+pitch = 0.076
+[material]
+solid_fraction = 0.6
+particle_density = 2500
+[friction]
+barrel = 0.5
+shaft = 0.1
+flight = 0.2
+[operation]
+speed_rpm = 60
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  REQUIRE(at != std::string::npos);
+  return s.replace(at, from.size(), to);
+}
+
+// The error for a modified case; checks it names the key.
+InputError error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse_case(text, "x.toml", sets);
+  } catch (const InputError& e) {
+    return e;
+  }
+  FAIL("no InputError thrown");
+  throw;  // unreachable
+}
+}  // namespace
+
+TEST_CASE("AGoodCaseIsReadInSIUnits", "[io]") {
+  const CaseSpec c = parse_case(kGood, "x.toml");
+  CHECK(c.name == "t");
+  CHECK(c.geometry.barrel_radius_m == Approx(0.019));
+  CHECK(c.geometry.shaft_radius_m == Approx(0.0065));
+  CHECK(c.geometry.pitch_m == Approx(0.076));
+  CHECK(c.operation.speed_rad_s == Approx(2 * kPi));
+  CHECK(c.friction.flight == Approx(0.2));
+  CHECK(c.model.closure == Closure::frictionless);
+  CHECK(c.model.nodes == 41);
+}
+
+TEST_CASE("PitchAndPitchRatioDescribeTheSameScrew", "[io]") {
+  const CaseSpec a = parse_case(kGood, "x.toml");
+  const CaseSpec b = parse_case(replace(kGood, "pitch = 0.076", "pitch_ratio = 2"), "x.toml");
+  CHECK(b.geometry.pitch_m == Approx(a.geometry.pitch_m).epsilon(1e-15));
+  const CaseSpec r = parse_case(replace(kGood, "speed_rpm = 60", "speed_rad_s = 6.283185307179586"), "x");
+  CHECK(r.operation.speed_rad_s == Approx(a.operation.speed_rad_s).epsilon(1e-15));
+}
+
+TEST_CASE("OverridesReplaceKeysAndAreCheckedLikeTheFile", "[io]") {
+  const CaseSpec c = parse_case(kGood, "x.toml", {"friction.shaft=0.25", "model.closure=isotropic"});
+  CHECK(c.friction.shaft == Approx(0.25));
+  CHECK(c.model.closure == Closure::isotropic);
+  const InputError e = error_of(kGood, {"friction.shaft=-0.1"});
+  CHECK(e.key() == "friction.shaft");
+  CHECK(e.rule() == "must be >= 0");
+  CHECK(error_of(kGood, {"noequals"}).key() == "--set");
+}
+
+TEST_CASE("UnknownKeysAreRejectedWithASuggestion", "[io]") {
+  const InputError e = error_of(replace(kGood, "shaft = 0.1", "shaftt = 0.1\nshaft = 0.1"));
+  CHECK(e.key() == "friction.shaftt");
+  CHECK_THAT(e.rule(), Catch::Contains("did you mean 'friction.shaft'"));
+  CHECK(error_of(replace(kGood, "[operation]", "[operations]\nx=1\n[operation]")).key() == "operations");
+}
+
+TEST_CASE("WrongTypesMissingKeysAndImpossibleValuesNameKeyAndRule", "[io]") {
+  CHECK(error_of(replace(kGood, "barrel = 0.5", "barrel = \"high\"")).rule() == "must be a number");
+  CHECK(error_of(replace(kGood, "barrel = 0.5", "")).rule() == "is required");
+  CHECK(error_of(replace(kGood, "shaft_diameter = 0.013", "shaft_diameter = 0.04")).key() ==
+        "geometry.shaft_diameter");
+  CHECK(error_of(replace(kGood, "pitch = 0.076", "pitch = 0")).rule() == "must be > 0");
+  CHECK(error_of(replace(kGood, "pitch = 0.076", "pitch = -1")).key() == "geometry.pitch");
+  CHECK(error_of(replace(kGood, "solid_fraction = 0.6", "solid_fraction = 0")).rule() ==
+        "must be in (0, 1]");
+  CHECK(error_of(replace(kGood, "solid_fraction = 0.6", "solid_fraction = 1.2")).key() ==
+        "material.solid_fraction");
+  CHECK(parse_case(replace(kGood, "solid_fraction = 0.6", "solid_fraction = 1.0"), "x")
+            .material.solid_fraction == 1.0);
+  CHECK(error_of(replace(kGood, "flight = 0.2", "flight = nan")).rule() == "must be a finite number");
+  CHECK(error_of(replace(kGood, "flight = 0.2", "flight = inf")).value() == "inf");
+  CHECK_THAT(error_of(replace(kGood, "pitch = 0.076", "pitch = 0.076\npitch_ratio = 2")).rule(),
+             Catch::Contains("not both"));
+  CHECK(error_of(replace(kGood, "[material]", "")).rule() != "");
+  CHECK_THAT(error_of(std::string(kGood) + "[model]\nclosure = \"isotropc\"\n").rule(),
+             Catch::Contains("did you mean \"isotropic\""));
+}
+
+TEST_CASE("MalformedTomlReportsLineAndColumn", "[io]") {
+  const InputError e = error_of("name = \"x\"\n[geometry\nbarrel_diameter = 1\n");
+  CHECK_THAT(e.rule(), Catch::Contains("line 2"));
+  CHECK_THAT(e.rule(), Catch::Contains("column"));
+}
+
+TEST_CASE("MissingFileIsBadInput", "[io]") {
+  CHECK_THROWS_AS(load_case("/nonexistent/case.toml"), InputError);
+}
+
+TEST_CASE("DemAndConveyorSectionsAreRead", "[io]") {
+  const std::string text = std::string(kGood) +
+                           "[dem]\nparticle_diameter = 0.002\nrestitution = 0.7\nturns_average = 3\n"
+                           "[conveyor]\nturns = 4\ninlet_pressure = 100\noutlet_pressure = 400\n";
+  const CaseSpec c = parse_case(text, "x");
+  CHECK(c.dem.present);
+  CHECK(c.dem.particle_diameter_m == Approx(0.002));
+  CHECK(c.dem.restitution.value() == Approx(0.7));
+  CHECK(c.dem.turns_average == 3);
+  CHECK(c.conveyor.present);
+  CHECK(c.conveyor.length_m == Approx(4 * 0.076));
+  CHECK(c.conveyor.outlet_pressure_pa == Approx(400));
+  CHECK(error_of(text + "", {"dem.restitution=1.5"}).key() == "dem.restitution");
+  CHECK(error_of(text, {"dem.size_distribution=[[1.0, 0.5]]"}).rule() ==
+        "number fractions must sum to 1");
+}
