@@ -10,6 +10,12 @@ if(SCREWFLOW_SANITIZE)
                                                       -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(screwflow_warnings INTERFACE -fsanitize=address,undefined)
 endif()
+if(SCREWFLOW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SCREWFLOW_FUZZ needs clang (CXX=clang++)")
+  endif()
+  target_compile_options(screwflow_warnings INTERFACE -fsanitize=fuzzer-no-link)
+endif()
 install(TARGETS screwflow_warnings EXPORT screwflowTargets)
 
 # screwflow_add_library(NAME SOURCES... LINKS...): one module library.

@@ -1,6 +1,7 @@
 #pragma once
-// Writing output files so that a reader never sees half of one: the content goes to a temporary file
-// in the same directory, is flushed, and is renamed over the target (rename(2) is atomic on POSIX).
+// Writing output files so that a reader never sees half of one: the content goes to a temporary
+// file in the same directory, is flushed, and is renamed over the target (rename(2) is atomic on
+// POSIX).
 
 #include <string>
 #include <string_view>

@@ -15,7 +15,8 @@ struct Material {
   double particle_density_kg_m3 = 0.0;  // rho_p of the grains (not the bulk density)
 };
 
-// Coulomb coefficients of the material on each surface (for the DEM: particle-wall contact friction).
+// Coulomb coefficients of the material on each surface (for the DEM: particle-wall contact
+// friction).
 struct Friction {
   double barrel = 0.0;  // mu_b
   double shaft = 0.0;   // mu_s
@@ -28,23 +29,23 @@ struct Operation {
 };
 
 enum class Closure {
-  frictionless,   // closed form cot(phi_b) = tan(alpha_b)
-  isotropic,      // P = 1 on barrel, shaft, leading flight; push on trailing flight
-  darnell_mol,    // the textbook Darnell-Mol form of the isotropic closure
-  lateral_stress, // isotropic with barrel and shaft pressure K_w times the flight pressure
-  least_squares,  // closest feasible field to a prior shape (Ipopt)
-  bounds,         // feasible range of phi_b (Ipopt)
-  paper,          // the six printed balances as a least-squares residual (Ipopt)
+  frictionless,    // closed form cot(phi_b) = tan(alpha_b)
+  isotropic,       // P = 1 on barrel, shaft, leading flight; push on trailing flight
+  darnell_mol,     // the textbook Darnell-Mol form of the isotropic closure
+  lateral_stress,  // isotropic with barrel and shaft pressure K_w times the flight pressure
+  least_squares,   // closest feasible field to a prior shape (Ipopt)
+  bounds,          // feasible range of phi_b (Ipopt)
+  paper,           // the six printed balances as a least-squares residual (Ipopt)
 };
 
 enum class PushShape { line, uniform };
 
 struct ModelOptions {
   Closure closure = Closure::frictionless;
-  PushShape push = PushShape::line;        // isotropic / lateral-stress: where the extra push acts
-  std::string prior_path;                  // least-squares: walls.csv prior; empty = uniform prior
-  int nodes = 41;                          // pressure nodes per surface
-  double lateral_stress_ratio = 1.0;       // K_w of the lateral-stress closure
+  PushShape push = PushShape::line;   // isotropic / lateral-stress: where the extra push acts
+  std::string prior_path;             // least-squares: walls.csv prior; empty = uniform prior
+  int nodes = 41;                     // pressure nodes per surface
+  double lateral_stress_ratio = 1.0;  // K_w of the lateral-stress closure
 };
 
 // A piecewise-linear profile value(z): table of (z_m, value) pairs, z increasing.
@@ -57,14 +58,14 @@ struct AxialProfile {
 // [conveyor]: the screw along its length (the transport module).
 struct ConveyorOptions {
   bool present = false;
-  double length_m = 0.0;            // or turns * pitch
+  double length_m = 0.0;  // or turns * pitch
   double inlet_pressure_pa = 0.0;
   double outlet_pressure_pa = 0.0;
   AxialProfile pitch_profile;           // pitch_m(z)
   AxialProfile shaft_diameter_profile;  // D_s(z)
   // nu(P) = nu_0 + C ln(P / P_0) when compressibility != 0 (nu_0 = material.solid_fraction).
-  double compressibility = 0.0;          // C
-  double reference_pressure_pa = 1.0;    // P_0
+  double compressibility = 0.0;        // C
+  double reference_pressure_pa = 1.0;  // P_0
 };
 
 // [dem]: the reference DEM (src/dem). Defaults are the paper's where it gives them.
@@ -73,24 +74,24 @@ struct DemOptions {
   double particle_diameter_m = 1e-3;  // mean d_p
   // [diameter / d_p, number fraction]; the paper's 0.9 / 1.0 / 1.1 at 30 / 40 / 30 %.
   std::vector<std::pair<double, double>> size_distribution{{0.9, 0.3}, {1.0, 0.4}, {1.1, 0.3}};
-  std::optional<double> normal_stiffness_n_m;       // k_n
-  std::optional<double> normal_stiffness_mg_over_d; // K in k_n = K m g / d_p
-  double tangential_stiffness_ratio = 2.0 / 7.0;    // k_t / k_n
-  std::optional<double> normal_damping_n_s_m;       // gamma_n (absolute, per pair)
-  std::optional<double> restitution;                // e, sets gamma_n for a d_p pair
-  double tangential_damping_ratio = 0.5;            // gamma_t / gamma_n
+  std::optional<double> normal_stiffness_n_m;        // k_n
+  std::optional<double> normal_stiffness_mg_over_d;  // K in k_n = K m g / d_p
+  double tangential_stiffness_ratio = 2.0 / 7.0;     // k_t / k_n
+  std::optional<double> normal_damping_n_s_m;        // gamma_n (absolute, per pair)
+  std::optional<double> restitution;                 // e, sets gamma_n for a d_p pair
+  double tangential_damping_ratio = 0.5;             // gamma_t / gamma_n
   double particle_friction = 0.5;
   std::optional<double> time_step_s;
-  double time_step_fraction = 0.1;                  // dt = fraction * contact time
+  double time_step_fraction = 0.1;  // dt = fraction * contact time
   double solid_fraction_target = 0.56;
-  bool gravity = false;                             // along -y when on
+  bool gravity = false;  // along -y when on
   double gravity_m_s2 = 9.81;
   int turns_startup = 1;
   int turns_average = 2;
   int radial_bins = 10;
   int azimuthal_bins = 1;
   unsigned long long seed = 1;
-  int threads = 0;                                  // 0 = OpenMP default
+  int threads = 0;  // 0 = OpenMP default
 };
 
 struct CaseSpec {

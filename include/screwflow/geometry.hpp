@@ -2,7 +2,8 @@
 // Screw geometry and the helix frames of Gupta and Nott (section 2).
 //
 // Coordinates are cylindrical (r, theta, z) about the screw axis e_z. The flights are the helicoids
-// z = -h theta + const with lead h = p / (2 pi), so the helix angle at radius r is tan(alpha) = h / r.
+// z = -h theta + const with lead h = p / (2 pi), so the helix angle at radius r is tan(alpha) = h /
+// r.
 
 #include <array>
 
@@ -24,11 +25,11 @@ struct Geometry {
   double flight_thickness_m = 0.0;  // used by the DEM only; the plug model neglects it
   double clearance_m = 0.0;         // flight tip to barrel gap, DEM only
 
-  double lead_m() const { return pitch_m / (2.0 * kPi); }               // h = p / (2 pi)
+  double lead_m() const { return pitch_m / (2.0 * kPi); }                   // h = p / (2 pi)
   double pitch_ratio() const { return pitch_m / (2.0 * barrel_radius_m); }  // p / D_b
-  double gap_m() const { return barrel_radius_m - shaft_radius_m; }      // H = r_b - r_s
-  double annulus_area_m2() const;                                      // pi (r_b^2 - r_s^2)
-  double helix_angle_rad(double r_m) const;                            // alpha(r) = atan(h / r)
+  double gap_m() const { return barrel_radius_m - shaft_radius_m; }         // H = r_b - r_s
+  double annulus_area_m2() const;                                           // pi (r_b^2 - r_s^2)
+  double helix_angle_rad(double r_m) const;  // alpha(r) = atan(h / r)
   double barrel_helix_angle_rad() const { return helix_angle_rad(barrel_radius_m); }
 };
 

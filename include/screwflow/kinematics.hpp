@@ -1,8 +1,8 @@
 #pragma once
 // Rigid-plug kinematics (Gupta and Nott, eqs. 2.9-2.12; ../shared/PHYSICS.md "Kinematics").
 //
-// The plug moves with v = Omega r e_theta + V_a e_z. Sliding along the flights at every radius requires
-// V_a = (omega - Omega) h, and at the barrel tan(phi_b) = V_a / (Omega r_b), hence
+// The plug moves with v = Omega r e_theta + V_a e_z. Sliding along the flights at every radius
+// requires V_a = (omega - Omega) h, and at the barrel tan(phi_b) = V_a / (Omega r_b), hence
 //   V_a / (omega r_b) = sin(alpha_b) sin(phi_b) / sin(alpha_b + phi_b).
 // phi_b = 0 is co-rotation (no discharge), phi_b = pi/2 the plunger limit V_a = omega h.
 
@@ -13,13 +13,13 @@ namespace screwflow {
 struct PlugKinematics {
   double phi_b_rad = 0.0;
   double alpha_b_rad = 0.0;
-  double axial_velocity_m_s = 0.0;           // V_a
-  double scaled_axial_velocity = 0.0;        // V_a / (omega r_b)
-  double plug_angular_velocity_rad_s = 0.0;  // Omega
+  double axial_velocity_m_s = 0.0;             // V_a
+  double scaled_axial_velocity = 0.0;          // V_a / (omega r_b)
+  double plug_angular_velocity_rad_s = 0.0;    // Omega
   double barrel_azimuthal_velocity_m_s = 0.0;  // Omega r_b
-  double barrel_slip_speed_m_s = 0.0;        // |v| at the barrel (the barrel is at rest)
-  double screw_slip_rate_rad_s = 0.0;        // omega - Omega; the slip speed on the screw at
-                                             // radius r is (omega - Omega) sqrt(r^2 + h^2)
+  double barrel_slip_speed_m_s = 0.0;          // |v| at the barrel (the barrel is at rest)
+  double screw_slip_rate_rad_s = 0.0;          // omega - Omega; the slip speed on the screw at
+                                               // radius r is (omega - Omega) sqrt(r^2 + h^2)
 };
 
 // Kinematics for a plug angle phi_b in [0, pi/2] and screw speed omega (rad/s, > 0).

@@ -35,7 +35,7 @@ struct PressureMoments {
 // Nodal pressures, piecewise linear between nodes. zeta is the axial depth below the leading flight
 // (0 ... p); r runs from r_s to r_b on the flights.
 struct PressureProfiles {
-  std::vector<double> zeta_m;    // nodes on barrel and shaft
+  std::vector<double> zeta_m;  // nodes on barrel and shaft
   std::vector<double> barrel;
   std::vector<double> shaft;
   std::vector<double> r_m;       // nodes on the flights

@@ -144,14 +144,14 @@ Closure parse_closure(Section& s) {
 void read_model(Section s, const std::string& case_dir, ModelOptions& m) {
   m.closure = parse_closure(s);
   m.push = s.string_or("push", "line", {"line", "uniform"}) == "uniform" ? PushShape::uniform
-                                                                          : PushShape::line;
+                                                                         : PushShape::line;
   if (auto prior = s.opt_string("prior")) {
     std::filesystem::path p(*prior);
     if (p.is_relative() && !case_dir.empty()) p = std::filesystem::path(case_dir) / p;
     m.prior_path = p.string();
     if (!std::filesystem::is_regular_file(m.prior_path))
-      s.fail("prior", "\"" + *prior + "\"", "must name a readable CSV file (not found: " +
-                                                m.prior_path + ")");
+      s.fail("prior", "\"" + *prior + "\"",
+             "must name a readable CSV file (not found: " + m.prior_path + ")");
   }
   const long long nodes = s.integer_or("nodes", 41);
   if (nodes < 3 || nodes > 2001)
@@ -184,7 +184,8 @@ CaseSpec parse_case(std::string_view toml_text, const std::string& source,
   c.name = top.opt_string("name").value_or(stem.empty() ? "case" : stem);
   const std::string dir = std::filesystem::path(source).parent_path().string();
   for (const char* required : {"geometry", "material", "friction", "operation"})
-    if (!top.has(required)) top.fail(required, "(missing)", "section [" + std::string(required) + "] is required");
+    if (!top.has(required))
+      top.fail(required, "(missing)", "section [" + std::string(required) + "] is required");
   read_geometry(top.section("geometry"), c.geometry);
   read_material(top.section("material"), c.material);
   read_friction(top.section("friction"), c.friction);

@@ -27,7 +27,9 @@ const toml::node* Section::get(std::string_view key) {
   return table_->get(key);
 }
 
-bool Section::has(std::string_view key) { return get(key) != nullptr; }
+bool Section::has(std::string_view key) {
+  return get(key) != nullptr;
+}
 
 std::string format_number(double v) {
   if (std::isnan(v)) return "nan";
@@ -166,7 +168,8 @@ void Section::finish() {
     if (known_.count(key)) continue;
     const std::string hint = closest_match(key, known_);
     fail(key, format_value(v),
-         "is not a known key" + (hint.empty() ? std::string() : " (did you mean '" + full_key(hint) + "'?)"));
+         "is not a known key" +
+             (hint.empty() ? std::string() : " (did you mean '" + full_key(hint) + "'?)"));
   }
 }
 
@@ -186,7 +189,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 }
 }  // namespace
 
-std::string closest_match(std::string_view word, const std::set<std::string, std::less<>>& candidates) {
+std::string closest_match(std::string_view word,
+                          const std::set<std::string, std::less<>>& candidates) {
   std::string best;
   std::size_t best_d = std::max<std::size_t>(3, word.size() / 3) + 1;
   for (const auto& c : candidates) {

@@ -61,6 +61,7 @@ class Section {
 std::string format_value(const toml::node& n);
 std::string format_number(double v);
 // Closest candidate by edit distance, or "" if none is close.
-std::string closest_match(std::string_view word, const std::set<std::string, std::less<>>& candidates);
+std::string closest_match(std::string_view word,
+                          const std::set<std::string, std::less<>>& candidates);
 
 }  // namespace screwflow::detail

@@ -11,11 +11,14 @@ AxialProfile read_profile(Section& s, const char* key, double length_m, bool pos
   AxialProfile p;
   auto pairs = s.opt_pairs(key);
   if (!pairs) return p;
-  if (pairs->size() < 2) s.fail(key, "(" + std::to_string(pairs->size()) + " points)", "needs at least two [z, value] points");
+  if (pairs->size() < 2)
+    s.fail(key, "(" + std::to_string(pairs->size()) + " points)",
+           "needs at least two [z, value] points");
   for (std::size_t i = 0; i < pairs->size(); ++i) {
     const auto [z, v] = (*pairs)[i];
     if (i > 0 && !(z > p.z_m.back()))
-      s.fail(key, "[" + format_number(z) + ", " + format_number(v) + "]", "z must increase strictly");
+      s.fail(key, "[" + format_number(z) + ", " + format_number(v) + "]",
+             "z must increase strictly");
     if (positive && !(v > 0))
       s.fail(key, "[" + format_number(z) + ", " + format_number(v) + "]", "values must be > 0");
     if (!positive && !(v >= 0))
@@ -51,7 +54,8 @@ void read_conveyor_section(Section& s, const Geometry& g, ConveyorOptions& c) {
   c.shaft_diameter_profile = read_profile(s, "shaft_diameter_profile", c.length_m, false);
   for (double d : c.shaft_diameter_profile.value)
     if (!(d < 2 * g.barrel_radius_m))
-      s.fail("shaft_diameter_profile", format_number(d), "shaft diameter must stay below the barrel diameter");
+      s.fail("shaft_diameter_profile", format_number(d),
+             "shaft diameter must stay below the barrel diameter");
   c.compressibility = s.number_or("compressibility", 0.0);
   c.reference_pressure_pa = s.number_or("reference_pressure", 1.0);
   s.require_positive("reference_pressure", c.reference_pressure_pa);

@@ -11,7 +11,8 @@ void read_dem_section(Section& s, DemOptions& d) {
   d.particle_diameter_m = s.number_or("particle_diameter", d.particle_diameter_m);
   s.require_positive("particle_diameter", d.particle_diameter_m);
   if (auto dist = s.opt_pairs("size_distribution")) {
-    if (dist->empty()) s.fail("size_distribution", "[]", "must have at least one [diameter / d_p, fraction] pair");
+    if (dist->empty())
+      s.fail("size_distribution", "[]", "must have at least one [diameter / d_p, fraction] pair");
     double total = 0;
     for (const auto& [dia, frac] : *dist) {
       if (!(dia > 0) || !(frac >= 0))
@@ -33,12 +34,14 @@ void read_dem_section(Section& s, DemOptions& d) {
   if (d.normal_stiffness_n_m) s.require_positive("normal_stiffness", *d.normal_stiffness_n_m);
   if (d.normal_stiffness_mg_over_d)
     s.require_positive("normal_stiffness_mg_over_d", *d.normal_stiffness_mg_over_d);
-  d.tangential_stiffness_ratio = s.number_or("tangential_stiffness_ratio", d.tangential_stiffness_ratio);
+  d.tangential_stiffness_ratio =
+      s.number_or("tangential_stiffness_ratio", d.tangential_stiffness_ratio);
   s.require_non_negative("tangential_stiffness_ratio", d.tangential_stiffness_ratio);
   d.normal_damping_n_s_m = s.opt_number("normal_damping");
   d.restitution = s.opt_number("restitution");
   if (d.normal_damping_n_s_m && d.restitution)
-    s.fail("restitution", format_number(*d.restitution), "contradicts dem.normal_damping: give one of them");
+    s.fail("restitution", format_number(*d.restitution),
+           "contradicts dem.normal_damping: give one of them");
   if (d.normal_damping_n_s_m) s.require_non_negative("normal_damping", *d.normal_damping_n_s_m);
   if (d.restitution) s.require_range("restitution", *d.restitution, 0.0, 1.0, true, false);
   d.tangential_damping_ratio = s.number_or("tangential_damping_ratio", d.tangential_damping_ratio);

@@ -18,10 +18,13 @@ void validate_case(const CaseSpec& c) {
   finite("geometry.barrel_diameter", 2 * g.barrel_radius_m);
   finite("geometry.shaft_diameter", 2 * g.shaft_radius_m);
   finite("geometry.pitch", g.pitch_m);
-  if (!(g.barrel_radius_m > 0)) bad("geometry.barrel_diameter", 2 * g.barrel_radius_m, "must be > 0");
-  if (!(g.shaft_radius_m >= 0)) bad("geometry.shaft_diameter", 2 * g.shaft_radius_m, "must be >= 0");
+  if (!(g.barrel_radius_m > 0))
+    bad("geometry.barrel_diameter", 2 * g.barrel_radius_m, "must be > 0");
+  if (!(g.shaft_radius_m >= 0))
+    bad("geometry.shaft_diameter", 2 * g.shaft_radius_m, "must be >= 0");
   if (!(g.shaft_radius_m < g.barrel_radius_m))
-    bad("geometry.shaft_diameter", 2 * g.shaft_radius_m, "must be smaller than geometry.barrel_diameter");
+    bad("geometry.shaft_diameter", 2 * g.shaft_radius_m,
+        "must be smaller than geometry.barrel_diameter");
   if (!(g.pitch_m > 0)) bad("geometry.pitch", g.pitch_m, "must be > 0");
   const auto& m = c.material;
   if (!(m.solid_fraction > 0 && m.solid_fraction <= 1))
@@ -29,9 +32,14 @@ void validate_case(const CaseSpec& c) {
   if (!(m.particle_density_kg_m3 > 0) || !std::isfinite(m.particle_density_kg_m3))
     bad("material.particle_density", m.particle_density_kg_m3, "must be a finite number > 0");
   const auto& f = c.friction;
-  for (auto [key, v] : {std::pair{"friction.barrel", f.barrel}, std::pair{"friction.shaft", f.shaft},
-                        std::pair{"friction.flight", f.flight}})
+  for (auto [key, v] :
+       {std::pair{"friction.barrel", f.barrel}, std::pair{"friction.shaft", f.shaft},
+        std::pair{"friction.flight", f.flight}})
     if (!(v >= 0) || !std::isfinite(v)) bad(key, v, "must be a finite number >= 0");
+  if (f.barrel == 0 && f.shaft == 0 && f.flight == 0)
+    throw InputError(c.source.empty() ? "(case)" : c.source, "friction", "all 0",
+                     "at least one friction coefficient must be > 0 (with no friction at all "
+                     "phi_b is undetermined)");
   if (!(c.operation.speed_rad_s > 0) || !std::isfinite(c.operation.speed_rad_s))
     bad("operation.speed_rad_s", c.operation.speed_rad_s, "must be a finite number > 0");
 }

@@ -21,7 +21,9 @@ void add_case_options(CLI::App* app, CaseArgs& args) {
       ->type_name("KEY=VALUE");
 }
 
-CaseSpec load_case_args(const CaseArgs& args) { return load_case(args.path, args.sets); }
+CaseSpec load_case_args(const CaseArgs& args) {
+  return load_case(args.path, args.sets);
+}
 
 int guarded(const std::function<int()>& body) {
   try {
@@ -56,6 +58,8 @@ void emit(const std::string& path, const std::string& text) {
   }
 }
 
-std::string fmt_number(double v) { return fmt::format("{}", v); }
+std::string fmt_number(double v) {
+  return fmt::format("{}", v);
+}
 
 }  // namespace screwflow::cli

@@ -45,5 +45,4 @@ std::string fmt_number(double v);
 
 // Every registered command adds itself here (one per cmd_*.cpp).
 
-
 }  // namespace screwflow::cli

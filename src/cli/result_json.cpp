@@ -24,7 +24,8 @@ nlohmann::json case_json(const CaseSpec& c) {
       {"barrel", c.friction.barrel}, {"shaft", c.friction.shaft}, {"flight", c.friction.flight}};
   j["operation"] = {{"speed_rad_s", c.operation.speed_rad_s},
                     {"speed_rpm", c.operation.speed_rad_s * 60.0 / (2 * kPi)}};
-  if (c.operation.barrel_pressure_pa) j["operation"]["barrel_pressure_pa"] = *c.operation.barrel_pressure_pa;
+  if (c.operation.barrel_pressure_pa)
+    j["operation"]["barrel_pressure_pa"] = *c.operation.barrel_pressure_pa;
   return j;
 }
 
@@ -63,14 +64,14 @@ nlohmann::json result_json(const CaseSpec& c, const SolveResult& r) {
     j["discharge_max_m3_s"] = r.bounds->discharge_max_m3_s;
   }
   const auto& res = r.residuals;
-  j["residuals"] = {{"Fr", res.fr}, {"Ft", res.ft}, {"Fz", res.fz}, {"Tr", res.tr},
+  j["residuals"] = {{"Fr", res.fr}, {"Ft", res.ft}, {"Fz", res.fz},      {"Tr", res.tr},
                     {"Tt", res.tt}, {"Tz", res.tz}, {"exact", res.exact}};
   const auto& m = r.moments;
   j["moments"] = {{"Pb0", m.pb0},   {"Pb1", m.pb1},   {"Ps0", m.ps0},   {"Ps1", m.ps1},
                   {"Plw0", m.plw0}, {"Plw1", m.plw1}, {"Plw2", m.plw2}, {"Ptw0", m.ptw0},
                   {"Ptw1", m.ptw1}, {"Ptw2", m.ptw2}, {"Pbar", m.pbar}};
   const auto& p = r.profiles;
-  j["pressure_profiles"] = {{"zeta_m", p.zeta_m}, {"barrel", p.barrel}, {"shaft", p.shaft},
+  j["pressure_profiles"] = {{"zeta_m", p.zeta_m}, {"barrel", p.barrel},   {"shaft", p.shaft},
                             {"r_m", p.r_m},       {"leading", p.leading}, {"trailing", p.trailing}};
   j["solver"] = {{"iterations", r.solver.iterations},
                  {"seconds", r.solver.seconds},
@@ -88,7 +89,8 @@ void require_finite(const nlohmann::json& j, const std::string& path) {
     for (auto it = j.begin(); it != j.end(); ++it)
       require_finite(it.value(), path.empty() ? it.key() : path + "." + it.key());
   } else if (j.is_array()) {
-    for (std::size_t i = 0; i < j.size(); ++i) require_finite(j[i], path + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < j.size(); ++i)
+      require_finite(j[i], path + "[" + std::to_string(i) + "]");
   }
 }
 
@@ -121,7 +123,8 @@ std::string result_table(const CaseSpec& c, const SolveResult& r) {
                    fmt::format("{:.6g} / {:.6g} / {:.6g}", c.friction.barrel, c.friction.shaft,
                                c.friction.flight));
   row("screw speed", c.operation.speed_rad_s * 60 / (2 * kPi), "rpm");
-  s += fmt::format("\nResults  (closure: {}, status: {})\n", to_string(r.closure), to_string(r.status));
+  s += fmt::format("\nResults  (closure: {}, status: {})\n", to_string(r.closure),
+                   to_string(r.status));
   if (!r.message.empty()) s += fmt::format("  {}\n", r.message);
   row("plug angle at barrel phi_b", r.phi_b_rad * kDeg, "deg");
   row("helix angle at barrel alpha_b", r.kinematics.alpha_b_rad * kDeg, "deg");

@@ -8,7 +8,9 @@ double Geometry::annulus_area_m2() const {
   return kPi * (barrel_radius_m * barrel_radius_m - shaft_radius_m * shaft_radius_m);
 }
 
-double Geometry::helix_angle_rad(double r_m) const { return std::atan2(lead_m(), r_m); }
+double Geometry::helix_angle_rad(double r_m) const {
+  return std::atan2(lead_m(), r_m);
+}
 
 HelixFrame helix_frame(const Geometry& g, double r_m) {
   const double a = g.helix_angle_rad(r_m);

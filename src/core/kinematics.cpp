@@ -26,7 +26,9 @@ PlugKinematics plug_kinematics(const Geometry& g, double omega_rad_s, double phi
   return k;
 }
 
-double frictionless_phi_b_rad(const Geometry& g) { return 0.5 * kPi - g.barrel_helix_angle_rad(); }
+double frictionless_phi_b_rad(const Geometry& g) {
+  return 0.5 * kPi - g.barrel_helix_angle_rad();
+}
 
 Discharge discharge(const Geometry& g, double solid_fraction, double particle_density_kg_m3,
                     double omega_rad_s, double axial_velocity_m_s) {

@@ -59,12 +59,14 @@ TEST_CASE("PitchAndPitchRatioDescribeTheSameScrew", "[io]") {
   const CaseSpec a = parse_case(kGood, "x.toml");
   const CaseSpec b = parse_case(replace(kGood, "pitch = 0.076", "pitch_ratio = 2"), "x.toml");
   CHECK(b.geometry.pitch_m == Approx(a.geometry.pitch_m).epsilon(1e-15));
-  const CaseSpec r = parse_case(replace(kGood, "speed_rpm = 60", "speed_rad_s = 6.283185307179586"), "x");
+  const CaseSpec r =
+      parse_case(replace(kGood, "speed_rpm = 60", "speed_rad_s = 6.283185307179586"), "x");
   CHECK(r.operation.speed_rad_s == Approx(a.operation.speed_rad_s).epsilon(1e-15));
 }
 
 TEST_CASE("OverridesReplaceKeysAndAreCheckedLikeTheFile", "[io]") {
-  const CaseSpec c = parse_case(kGood, "x.toml", {"friction.shaft=0.25", "model.closure=isotropic"});
+  const CaseSpec c =
+      parse_case(kGood, "x.toml", {"friction.shaft=0.25", "model.closure=isotropic"});
   CHECK(c.friction.shaft == Approx(0.25));
   CHECK(c.model.closure == Closure::isotropic);
   const InputError e = error_of(kGood, {"friction.shaft=-0.1"});
@@ -77,7 +79,8 @@ TEST_CASE("UnknownKeysAreRejectedWithASuggestion", "[io]") {
   const InputError e = error_of(replace(kGood, "shaft = 0.1", "shaftt = 0.1\nshaft = 0.1"));
   CHECK(e.key() == "friction.shaftt");
   CHECK_THAT(e.rule(), Catch::Contains("did you mean 'friction.shaft'"));
-  CHECK(error_of(replace(kGood, "[operation]", "[operations]\nx=1\n[operation]")).key() == "operations");
+  CHECK(error_of(replace(kGood, "[operation]", "[operations]\nx=1\n[operation]")).key() ==
+        "operations");
 }
 
 TEST_CASE("WrongTypesMissingKeysAndImpossibleValuesNameKeyAndRule", "[io]") {
@@ -93,7 +96,8 @@ TEST_CASE("WrongTypesMissingKeysAndImpossibleValuesNameKeyAndRule", "[io]") {
         "material.solid_fraction");
   CHECK(parse_case(replace(kGood, "solid_fraction = 0.6", "solid_fraction = 1.0"), "x")
             .material.solid_fraction == 1.0);
-  CHECK(error_of(replace(kGood, "flight = 0.2", "flight = nan")).rule() == "must be a finite number");
+  CHECK(error_of(replace(kGood, "flight = 0.2", "flight = nan")).rule() ==
+        "must be a finite number");
   CHECK(error_of(replace(kGood, "flight = 0.2", "flight = inf")).value() == "inf");
   CHECK_THAT(error_of(replace(kGood, "pitch = 0.076", "pitch = 0.076\npitch_ratio = 2")).rule(),
              Catch::Contains("not both"));
@@ -113,9 +117,10 @@ TEST_CASE("MissingFileIsBadInput", "[io]") {
 }
 
 TEST_CASE("DemAndConveyorSectionsAreRead", "[io]") {
-  const std::string text = std::string(kGood) +
-                           "[dem]\nparticle_diameter = 0.002\nrestitution = 0.7\nturns_average = 3\n"
-                           "[conveyor]\nturns = 4\ninlet_pressure = 100\noutlet_pressure = 400\n";
+  const std::string text =
+      std::string(kGood) +
+      "[dem]\nparticle_diameter = 0.002\nrestitution = 0.7\nturns_average = 3\n"
+      "[conveyor]\nturns = 4\ninlet_pressure = 100\noutlet_pressure = 400\n";
   const CaseSpec c = parse_case(text, "x");
   CHECK(c.dem.present);
   CHECK(c.dem.particle_diameter_m == Approx(0.002));

@@ -14,13 +14,16 @@ using namespace screwflow;
 using namespace screwflow::testing;
 
 namespace {
-void write(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
+void write(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+}
 
 std::string case_text(double db, double ds, double pitch, double rpm, double mus, double muw) {
   return "name = \"c\"\n[geometry]\nbarrel_diameter = " + std::to_string(db) +
          "\nshaft_diameter = " + std::to_string(ds) + "\npitch = " + std::to_string(pitch) +
          "\n[material]\nsolid_fraction = 0.55\nparticle_density = 1500\n[friction]\nbarrel = 0.4\n"
-         "shaft = " + std::to_string(mus) + "\nflight = " + std::to_string(muw) +
+         "shaft = " +
+         std::to_string(mus) + "\nflight = " + std::to_string(muw) +
          "\n[operation]\nspeed_rpm = " + std::to_string(rpm) + "\n";
 }
 }  // namespace

@@ -7,8 +7,12 @@
 using namespace screwflow;
 
 namespace {
-Geometry paper(double x) { return Geometry{0.019, 0.0065, x * 0.038, 0.001, 0.0001}; }
-double dot(const CylVec& a, const CylVec& b) { return a.r * b.r + a.theta * b.theta + a.z * b.z; }
+Geometry paper(double x) {
+  return Geometry{0.019, 0.0065, x * 0.038, 0.001, 0.0001};
+}
+double dot(const CylVec& a, const CylVec& b) {
+  return a.r * b.r + a.theta * b.theta + a.z * b.z;
+}
 CylVec cross(const CylVec& a, const CylVec& b) {
   return {a.theta * b.z - a.z * b.theta, a.z * b.r - a.r * b.z, a.r * b.theta - a.theta * b.r};
 }
@@ -35,7 +39,8 @@ TEST_CASE("HelixFrameIsRightHandedOrthonormalWithNormalTCrossS", "[core]") {
     const CylVec txs = cross(f.t, f.s);
     CHECK(txs.theta == Approx(f.n.theta).margin(1e-15));
     CHECK(txs.z == Approx(f.n.z).margin(1e-15));
-    // t_h is the tangent of the helix z = -h theta: d/dtheta (r e_r - h theta e_z) = r e_theta - h e_z.
+    // t_h is the tangent of the helix z = -h theta: d/dtheta (r e_r - h theta e_z) = r e_theta - h
+    // e_z.
     const double h = g.lead_m();
     CHECK(f.t.theta / f.t.z == Approx(-r / h));
   }

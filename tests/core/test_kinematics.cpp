@@ -7,9 +7,13 @@
 using namespace screwflow;
 
 namespace {
-Geometry make(double rb, double rs, double x) { return Geometry{rb, rs, 2 * rb * x, 0, 0}; }
+Geometry make(double rb, double rs, double x) {
+  return Geometry{rb, rs, 2 * rb * x, 0, 0};
+}
 // The paper's f(p/d) = 4 pi x / (4 x^2 + (2 pi)^2) = pi x / (x^2 + pi^2), written independently.
-double paper_f(double x) { return 4 * kPi * x / (4 * x * x + 4 * kPi * kPi); }
+double paper_f(double x) {
+  return 4 * kPi * x / (4 * x * x + 4 * kPi * kPi);
+}
 }  // namespace
 
 TEST_CASE("FrictionlessScaledVelocityMatchesThePapersClosedForm", "[core]") {
@@ -80,6 +84,7 @@ TEST_CASE("DischargeScalesWithTheCubeOfLengthAndLinearlyWithSpeed", "[core]") {
   CHECK(d1.mass_kg_s == Approx(2500 * 0.6 * d1.bulk_m3_s));
   // Q = nu omega r_b sin(alpha_b) cos(alpha_b) pi (r_b^2 - r_s^2) in the frictionless limit.
   const double a = g1.barrel_helix_angle_rad();
-  CHECK(d1.solids_m3_s == Approx(0.6 * 2.0 * 0.019 * std::sin(a) * std::cos(a) * g1.annulus_area_m2())
-                              .epsilon(1e-12));
+  CHECK(
+      d1.solids_m3_s ==
+      Approx(0.6 * 2.0 * 0.019 * std::sin(a) * std::cos(a) * g1.annulus_area_m2()).epsilon(1e-12));
 }
