@@ -1,0 +1,173 @@
+// screwflow sweep CASE.toml --param KEY --from A --to B --points N [--param2 ...] [--closures a,b]
+//   [--csv FILE] [--plot FILE.svg|png]: a one- or two-way table of solve() results.
+//
+// The CSV has one row per point: the swept parameter(s) first, then every scalar field of
+// `solve --json` flattened to dotted keys (residuals.Fz, case.geometry.pitch_m, ...), including
+// status and message. Arrays (pressure profiles) are left out, and so is solver.seconds: it is a
+// wall-clock time, not a result, and keeping it would make the CSV differ from run to run.
+
+#include <iostream>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "cli/common.hpp"
+#include "cli/result_json.hpp"
+#include "screwflow/case_io.hpp"
+#include "screwflow/design.hpp"
+
+namespace screwflow::cli {
+
+namespace {
+
+struct SweepArgs {
+  CaseArgs c;
+  std::string param, param2;
+  double from = 0, to = 0, from2 = 0, to2 = 0;
+  int points = 21, points2 = 5;
+  std::string closures;
+  std::string csv, plot;
+};
+
+Closure parse_closure_name(const std::string& s) {
+  for (Closure c :
+       {Closure::frictionless, Closure::isotropic, Closure::darnell_mol, Closure::lateral_stress,
+        Closure::least_squares, Closure::bounds, Closure::paper}) {
+    std::string name = to_string(c);
+    if (s == name) return c;
+    for (char& ch : name)
+      if (ch == '_') ch = '-';
+    if (s == name) return c;
+  }
+  throw InputError("(command line)", "--closures", s,
+                   "must be a comma-separated list of frictionless, isotropic, darnell-mol, "
+                   "lateral-stress, least-squares, bounds, paper");
+}
+
+std::string csv_cell(const nlohmann::json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) {
+    std::string s = "\"";
+    for (char ch : v.get<std::string>()) s += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return s + "\"";
+  }
+  if (v.is_number_float()) return fmt_number(v.get<double>());
+  return v.dump();  // integers, booleans
+}
+
+std::string sweep_csv(const std::vector<design::SweepPoint>& pts) {
+  std::vector<nlohmann::json> rows;
+  std::vector<std::string> header;
+  std::set<std::string> known;
+  for (const auto& p : pts) {
+    nlohmann::json flat = nlohmann::json::object();
+    flatten(result_json(p.spec, p.result), "", flat);
+    flat.erase("solver.seconds");
+    nlohmann::json row = nlohmann::json::object();
+    for (const auto& [k, v] : p.values) row["sweep." + k] = v;
+    for (auto it = flat.begin(); it != flat.end(); ++it) row[it.key()] = it.value();
+    // Column order: the swept parameters first, then the result fields in the order first seen.
+    for (const auto& [k, v] : p.values) {
+      (void)v;
+      if (known.insert("sweep." + k).second) header.push_back("sweep." + k);
+    }
+    for (auto it = flat.begin(); it != flat.end(); ++it)
+      if (known.insert(it.key()).second) header.push_back(it.key());
+    rows.push_back(std::move(row));
+  }
+  std::string out;
+  for (std::size_t i = 0; i < header.size(); ++i) out += (i ? "," : "") + header[i];
+  out += "\n";
+  for (const auto& row : rows) {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (i) out += ",";
+      const auto it = row.find(header[i]);
+      if (it != row.end()) out += csv_cell(*it);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app) {
+  auto a = std::make_shared<SweepArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep",
+      "Solve a case over a range of one case key (or a two-way table of two) and write a CSV "
+      "and a plot");
+  add_case_options(sub, a->c);
+  sub->add_option("--param", a->param,
+                  "Case key to vary, e.g. geometry.pitch_ratio, friction.flight, "
+                  "geometry.shaft_diameter, operation.speed_rpm (also geometry.shaft_ratio = "
+                  "D_s/D_b)")
+      ->required();
+  sub->add_option("--from", a->from, "First value (the key's case-file unit)")->required();
+  sub->add_option("--to", a->to, "Last value")->required();
+  sub->add_option("--points", a->points, "Number of values, from and to included")
+      ->capture_default_str();
+  sub->add_option("--param2", a->param2, "Second key, for a two-way table (varies slowest)");
+  sub->add_option("--from2", a->from2, "First value of --param2");
+  sub->add_option("--to2", a->to2, "Last value of --param2");
+  sub->add_option("--points2", a->points2, "Number of values of --param2")->capture_default_str();
+  sub->add_option("--closures", a->closures,
+                  "Comma-separated closures, one sweep each (default: the case's model.closure)")
+      ->type_name("a,b,c");
+  sub->add_option("--csv", a->csv, "Write the table here (atomically; default: stdout)")
+      ->type_name("FILE.csv");
+  sub->add_option("--plot", a->plot,
+                  "Draw V_a/(omega r_b), discharge and power against --param with gnuplot")
+      ->type_name("FILE.svg|FILE.png");
+  sub->callback([a, sub]() {
+    throw CLI::RuntimeError(guarded([&]() {
+      const CaseSpec base = load_case_args(a->c);
+      design::SweepSpec spec;
+      spec.param = {a->param, a->from, a->to, a->points};
+      if (!a->param2.empty()) {
+        if (sub->count("--from2") == 0 || sub->count("--to2") == 0)
+          throw UsageError("--param2 needs --from2 and --to2");
+        spec.param2 = design::SweepAxis{a->param2, a->from2, a->to2, a->points2};
+      } else if (sub->count("--from2") || sub->count("--to2") || sub->count("--points2")) {
+        throw UsageError("--from2, --to2 and --points2 need --param2");
+      }
+      if (!a->closures.empty()) {
+        std::stringstream ss(a->closures);
+        for (std::string item; std::getline(ss, item, ',');)
+          if (!item.empty()) spec.closures.push_back(parse_closure_name(item));
+      }
+      if (!a->plot.empty()) design::plot_terminal_for(a->plot);  // bad extension: fail before work
+      const auto pts = design::run_sweep(base, spec);
+      const std::string csv = sweep_csv(pts);
+      emit(a->csv, csv);
+      if (!a->plot.empty()) design::write_sweep_plot(pts, spec, a->plot);
+      std::size_t failed = 0, stick = 0;
+      for (const auto& p : pts) {
+        failed += p.result.usable() ? 0 : 1;
+        stick += p.result.status == Status::stick ? 1 : 0;
+      }
+      if (!a->csv.empty()) {
+        std::string s =
+            fmt::format("screwflow sweep: {} points ({} stick, {} failed) -> {}{}\n", pts.size(),
+                        stick, failed, a->csv, a->plot.empty() ? "" : ", " + a->plot);
+        emit("", s);
+      }
+      if (failed) {
+        std::cerr << "screwflow: sweep: " << failed << " of " << pts.size()
+                  << " points failed (status in the CSV); first: ";
+        for (const auto& p : pts)
+          if (!p.result.usable()) {
+            std::cerr << to_string(p.closure) << " at " << p.values[0].first << " = "
+                      << p.values[0].second << ": " << p.result.message << "\n";
+            break;
+          }
+        return kExitFailed;
+      }
+      return kExitOk;
+    }));
+  });
+}
+
+}  // namespace screwflow::cli

@@ -1,0 +1,436 @@
+// Design optimisation with NLopt: a derivative-free global stage (a bracketing grid, or DIRECT-L),
+// then a local polish (BOBYQA, or COBYLA when there are constraints) inside the bracket it found.
+//
+// Why two stages: the objective is smooth where the plug slides but has a kink at stick onset
+// (Q -> 0 with a jump in dQ/dx) and is flat zero beyond it, where a local method alone can stall or
+// be drawn to a bound. The global stage locates the basin of the best point; the polish then
+// converges to the optimum of a locally smooth function.
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "screwflow/case_io.hpp"
+#include "screwflow/design.hpp"
+
+namespace screwflow::design {
+
+const char* to_string(Objective o) {
+  switch (o) {
+    case Objective::discharge:
+      return "discharge";
+    case Objective::efficiency:
+      return "efficiency";
+    case Objective::specific_energy:
+      return "specific-energy";
+  }
+  return "?";
+}
+
+Objective parse_objective(const std::string& s) {
+  if (s == "discharge") return Objective::discharge;
+  if (s == "efficiency") return Objective::efficiency;
+  if (s == "specific-energy" || s == "specific_energy") return Objective::specific_energy;
+  throw InputError("(command line)", "--objective", s,
+                   "must be one of discharge, efficiency, specific-energy");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using NloptPtr = std::unique_ptr<nlopt_opt_s, decltype(&nlopt_destroy)>;
+
+// One model solve at a design point, reduced to what the optimiser needs.
+struct Evaluation {
+  bool usable = false;
+  double value = 0.0;      // the quantity maximised: Q, or Q / P (efficiency, specific energy)
+  double discharge = 0.0;  // bulk, m^3/s
+  double power = 0.0;      // W, or W/Pa without a barrel pressure
+  double violation = 0.0;  // sum of relative constraint violations, >= 0
+};
+
+class Problem {
+ public:
+  Problem(const CaseSpec& base, const OptimizeOptions& o) : base_(base), o_(o) {
+    for (const auto& v : o.variables) keys_.push_back(canonical_key(v.key));
+  }
+  std::size_t size() const { return keys_.size(); }
+
+  CaseSpec case_at(const double* x) const {
+    CaseSpec c = base_;
+    std::vector<Assignment> a;
+    for (std::size_t i = 0; i < keys_.size(); ++i) a.emplace_back(keys_[i], x[i]);
+    set_parameters(c, a);
+    return c;
+  }
+
+  double power_of(const SolveResult& r) const {
+    return r.power_w ? *r.power_w : r.power_per_pressure_m3_s;
+  }
+
+  // Thread-safe: touches only copies and an atomic counter. A failed or throwing solve is an
+  // unusable point: value 0 (the worst, every value is >= 0) and every constraint violated.
+  Evaluation evaluate(const double* x) const {
+    ++evaluations_;
+    Evaluation e;
+    SolveResult r;
+    try {
+      r = solve(case_at(x));
+    } catch (const std::exception&) {
+      e.violation = constraint_count();
+      return e;
+    }
+    if (!r.usable()) {
+      e.violation = constraint_count();
+      return e;
+    }
+    e.usable = true;
+    e.discharge = r.discharge.bulk_m3_s;
+    e.power = power_of(r);
+    e.value = o_.objective == Objective::discharge ? e.discharge
+                                                   : (e.power > 0 ? e.discharge / e.power : 0.0);
+    e.violation = std::max(0.0, power_constraint(e)) + std::max(0.0, discharge_constraint(e));
+    return e;
+  }
+
+  // c(x) <= 0 forms, relative to the bound.
+  double power_constraint(const Evaluation& e) const {
+    if (!o_.max_power_w) return 0.0;
+    return e.usable ? (e.power - *o_.max_power_w) / *o_.max_power_w : 1.0;
+  }
+  double discharge_constraint(const Evaluation& e) const {
+    if (!o_.min_discharge_m3_s) return 0.0;
+    return e.usable ? (*o_.min_discharge_m3_s - e.discharge) / *o_.min_discharge_m3_s : 1.0;
+  }
+  double constraint_count() const {
+    return (o_.max_power_w ? 1.0 : 0.0) + (o_.min_discharge_m3_s ? 1.0 : 0.0);
+  }
+  bool feasible(const Evaluation& e) const { return e.violation <= o_.constraint_tol_rel; }
+  bool constrained() const { return constraint_count() > 0; }
+  int evaluations() const { return evaluations_.load(); }
+
+ private:
+  const CaseSpec& base_;
+  const OptimizeOptions& o_;
+  std::vector<std::string> keys_;
+  mutable std::atomic<int> evaluations_{0};
+};
+
+// The best point seen so far: feasible beats infeasible; among feasible the larger value, among
+// infeasible the smaller violation. Ties keep the earlier point (deterministic).
+struct Incumbent {
+  std::vector<double> x;
+  Evaluation e;
+  bool has = false;
+  void offer(const Problem& p, const double* xs, const Evaluation& ev) {
+    bool better = !has;
+    if (has) {
+      const bool f_new = p.feasible(ev), f_old = p.feasible(e);
+      if (f_new != f_old)
+        better = f_new;
+      else if (f_new)
+        better = ev.value > e.value;
+      else
+        better = ev.violation < e.violation;
+    }
+    if (better) {
+      x.assign(xs, xs + p.size());
+      e = ev;
+      has = true;
+    }
+  }
+};
+
+// NLopt callback context. COBYLA asks for the objective and the constraints at the same x: the
+// last evaluation is cached so each x costs one model solve.
+struct Local {
+  const Problem* p = nullptr;
+  Incumbent* best = nullptr;
+  double scale = 1.0;      // objective scale (|best value| of the global stage)
+  bool penalised = false;  // DIRECT: constraints as a penalty instead of NLopt constraints
+  std::vector<double> last_x;
+  Evaluation last;
+  const Evaluation& at(unsigned n, const double* x) {
+    if (last_x.size() != n || !std::equal(last_x.begin(), last_x.end(), x)) {
+      last = p->evaluate(x);
+      last_x.assign(x, x + n);
+      best->offer(*p, x, last);
+    }
+    return last;
+  }
+};
+
+double objective_cb(unsigned n, const double* x, double* grad, void* data) {
+  (void)grad;  // derivative-free algorithms only
+  auto* l = static_cast<Local*>(data);
+  const Evaluation& e = l->at(n, x);
+  const double f = -e.value / l->scale;
+  return l->penalised && e.violation > 0 ? f + 1.0 + e.violation : f;
+}
+double power_cb(unsigned n, const double* x, double* grad, void* data) {
+  (void)grad;
+  auto* l = static_cast<Local*>(data);
+  return l->p->power_constraint(l->at(n, x));
+}
+double discharge_cb(unsigned n, const double* x, double* grad, void* data) {
+  (void)grad;
+  auto* l = static_cast<Local*>(data);
+  return l->p->discharge_constraint(l->at(n, x));
+}
+
+const char* algorithm_id(nlopt_algorithm a) {
+  switch (a) {
+    case NLOPT_LN_BOBYQA:
+      return "LN_BOBYQA";
+    case NLOPT_LN_COBYLA:
+      return "LN_COBYLA";
+    case NLOPT_GN_DIRECT_L:
+      return "GN_DIRECT_L";
+    default:
+      return "?";
+  }
+}
+
+std::string stopping_text(nlopt_result r) {
+  const char* id = nlopt_result_to_string(r);
+  const char* why = "";
+  switch (r) {
+    case NLOPT_SUCCESS:
+      why = "success";
+      break;
+    case NLOPT_STOPVAL_REACHED:
+      why = "stopval reached";
+      break;
+    case NLOPT_FTOL_REACHED:
+      why = "relative/absolute change of the objective below ftol";
+      break;
+    case NLOPT_XTOL_REACHED:
+      why = "step below xtol_rel";
+      break;
+    case NLOPT_MAXEVAL_REACHED:
+      why = "evaluation budget used up";
+      break;
+    case NLOPT_MAXTIME_REACHED:
+      why = "time budget used up";
+      break;
+    case NLOPT_ROUNDOFF_LIMITED:
+      why = "no further progress possible in double precision";
+      break;
+    case NLOPT_FAILURE:
+      why = "generic failure";
+      break;
+    case NLOPT_INVALID_ARGS:
+      why = "invalid arguments";
+      break;
+    case NLOPT_OUT_OF_MEMORY:
+      why = "out of memory";
+      break;
+    case NLOPT_FORCED_STOP:
+      why = "forced stop";
+      break;
+    default:
+      break;
+  }
+  return fmt::format("{} ({})", id ? id : "?", why);
+}
+
+void check_options(const CaseSpec& base, const OptimizeOptions& o) {
+  const std::string cl = "(command line)";
+  if (o.variables.empty()) throw InputError(cl, "--vary", "(none)", "needs at least one variable");
+  std::vector<std::string> seen;
+  for (const auto& v : o.variables) {
+    const std::string k = canonical_key(v.key);
+    if (std::find(seen.begin(), seen.end(), k) != seen.end())
+      throw InputError(cl, "--vary", v.key, "is given twice");
+    seen.push_back(k);
+    if (!(std::isfinite(v.lower) && std::isfinite(v.upper) && v.lower < v.upper))
+      throw InputError(cl, "--bounds", fmt::format("{}={},{}", v.key, v.lower, v.upper),
+                       "needs finite bounds with lower < upper");
+  }
+  if (o.grid_points < 3)
+    throw InputError(cl, "--grid-points", std::to_string(o.grid_points), "must be >= 3");
+  if (o.max_evaluations < 1)
+    throw InputError(cl, "--max-evaluations", std::to_string(o.max_evaluations), "must be >= 1");
+  if (o.direct_evaluations < 10)
+    throw InputError(cl, "--direct-evaluations", std::to_string(o.direct_evaluations),
+                     "must be >= 10");
+  if (!(o.xtol_rel > 0))
+    throw InputError(cl, "--xtol", fmt::format("{}", o.xtol_rel), "must be > 0");
+  if (o.max_power_w) {
+    if (!(*o.max_power_w > 0))
+      throw InputError(cl, "--max-power", fmt::format("{}", *o.max_power_w), "must be > 0 (W)");
+    if (!base.operation.barrel_pressure_pa)
+      throw InputError(base.source, "operation.barrel_pressure", "(missing)",
+                       "is needed by --max-power: power in W scales with the barrel pressure");
+  }
+  if (o.min_discharge_m3_s && !(*o.min_discharge_m3_s > 0))
+    throw InputError(cl, "--min-discharge", fmt::format("{}", *o.min_discharge_m3_s),
+                     "must be > 0 (m^3/s)");
+}
+
+std::string objective_unit(Objective o, bool have_pressure) {
+  switch (o) {
+    case Objective::discharge:
+      return "m^3/s";
+    case Objective::efficiency:
+      return have_pressure ? "m^3/J" : "m^3 Pa/J";
+    case Objective::specific_energy:
+      return have_pressure ? "J/kg" : "J/(kg Pa)";
+  }
+  return "";
+}
+
+}  // namespace
+
+OptimizeResult optimize(const CaseSpec& base, const OptimizeOptions& o) {
+  const auto t0 = Clock::now();
+  check_options(base, o);
+  const Problem p(base, o);
+  const std::size_t n = p.size();
+  std::vector<double> lb(n), ub(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    lb[i] = o.variables[i].lower;
+    ub[i] = o.variables[i].upper;
+  }
+  // Bad input surfaces here, before any search: both corners must make a valid case, and the
+  // base case must be solvable in principle (solve() rejects e.g. all-zero friction).
+  (void)p.case_at(ub.data());
+  (void)solve(p.case_at(lb.data()));
+
+  OptimizeResult out;
+  Incumbent best;
+  std::vector<double> lo(n), hi(n), x0(n);
+
+  if (o.global == GlobalStage::grid) {
+    // Bracketing sweep: a regular grid, solved in parallel; the best point and its neighbour
+    // cells bracket the optimum.
+    int g = o.grid_points;
+    while (g > 3 && std::pow(static_cast<double>(g), static_cast<double>(n)) > 4000.0) --g;
+    long total = 1;
+    for (std::size_t i = 0; i < n; ++i) total *= g;
+    std::vector<std::vector<double>> xs(static_cast<std::size_t>(total), std::vector<double>(n));
+    for (long k = 0; k < total; ++k) {
+      long rem = k;
+      for (std::size_t i = 0; i < n; ++i) {
+        const long j = rem % g;
+        rem /= g;
+        xs[static_cast<std::size_t>(k)][i] =
+            j == g - 1 ? ub[i] : lb[i] + (ub[i] - lb[i]) * static_cast<double>(j) / (g - 1);
+      }
+    }
+    std::vector<Evaluation> es(xs.size());
+#pragma omp parallel for schedule(dynamic, 1)
+    for (long k = 0; k < total; ++k)
+      es[static_cast<std::size_t>(k)] = p.evaluate(xs[static_cast<std::size_t>(k)].data());
+    for (std::size_t k = 0; k < xs.size(); ++k) best.offer(p, xs[k].data(), es[k]);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double step = (ub[i] - lb[i]) / (g - 1);
+      lo[i] = std::max(lb[i], best.x[i] - step);
+      hi[i] = std::min(ub[i], best.x[i] + step);
+    }
+    std::string grid = std::to_string(g);
+    for (std::size_t i = 1; i < n; ++i) grid += "x" + std::to_string(g);
+    out.algorithm = "grid(" + grid + ")";
+  } else {
+    NloptPtr d(nlopt_create(NLOPT_GN_DIRECT_L, static_cast<unsigned>(n)), nlopt_destroy);
+    if (!d) throw std::runtime_error("NLopt could not create GN_DIRECT_L");
+    Local ctx;
+    ctx.p = &p;
+    ctx.best = &best;
+    ctx.penalised = p.constrained();
+    std::vector<double> mid(n);
+    for (std::size_t i = 0; i < n; ++i) mid[i] = 0.5 * (lb[i] + ub[i]);
+    const Evaluation e_mid = ctx.at(static_cast<unsigned>(n), mid.data());
+    ctx.scale = e_mid.value > 0 ? e_mid.value : 1.0;
+    nlopt_set_lower_bounds(d.get(), lb.data());
+    nlopt_set_upper_bounds(d.get(), ub.data());
+    nlopt_set_min_objective(d.get(), objective_cb, &ctx);
+    nlopt_set_maxeval(d.get(), o.direct_evaluations);
+    double f = 0;
+    std::vector<double> x = mid;
+    nlopt_optimize(d.get(), x.data(), &f);  // the incumbent keeps the best point whatever it says
+    for (std::size_t i = 0; i < n; ++i) {
+      const double half = (ub[i] - lb[i]) / 27.0;  // DIRECT-L has refined well below this
+      lo[i] = std::max(lb[i], best.x[i] - half);
+      hi[i] = std::min(ub[i], best.x[i] + half);
+    }
+    out.algorithm = "NLopt GN_DIRECT_L(" + std::to_string(o.direct_evaluations) + ")";
+  }
+  out.global_evaluations = p.evaluations();
+
+  // Local polish inside the bracket.
+  const nlopt_algorithm alg = p.constrained() ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA;
+  NloptPtr l(nlopt_create(alg, static_cast<unsigned>(n)), nlopt_destroy);
+  if (!l) throw std::runtime_error("NLopt could not create the local optimiser");
+  Local ctx;
+  ctx.p = &p;
+  ctx.best = &best;
+  ctx.scale = best.e.value > 0 ? best.e.value : 1.0;
+  x0 = best.x;
+  std::vector<double> step(n);
+  for (std::size_t i = 0; i < n; ++i) step[i] = std::max(0.25 * (hi[i] - lo[i]), 1e-12);
+  nlopt_set_lower_bounds(l.get(), lo.data());
+  nlopt_set_upper_bounds(l.get(), hi.data());
+  nlopt_set_min_objective(l.get(), objective_cb, &ctx);
+  if (o.max_power_w) nlopt_add_inequality_constraint(l.get(), power_cb, &ctx, o.constraint_tol_rel);
+  if (o.min_discharge_m3_s)
+    nlopt_add_inequality_constraint(l.get(), discharge_cb, &ctx, o.constraint_tol_rel);
+  nlopt_set_xtol_rel(l.get(), o.xtol_rel);
+  nlopt_set_maxeval(l.get(), o.max_evaluations);
+  nlopt_set_initial_step(l.get(), step.data());
+  double f = 0;
+  const nlopt_result lr = nlopt_optimize(l.get(), x0.data(), &f);
+  out.algorithm += std::string(" + NLopt ") + algorithm_id(alg);
+  out.stopping_reason = stopping_text(lr);
+
+  // Report the best point seen (for BOBYQA this is NLopt's own answer; for COBYLA the best
+  // feasible one), re-solved for its full result.
+  for (std::size_t i = 0; i < n; ++i) out.optimum.emplace_back(o.variables[i].key, best.x[i]);
+  out.best_case = p.case_at(best.x.data());
+  out.best = solve(out.best_case);
+  out.evaluations = p.evaluations() + 1;
+  const bool have_p = base.operation.barrel_pressure_pa.has_value();
+  out.objective_unit = objective_unit(o.objective, have_p);
+  const double q = out.best.discharge.bulk_m3_s, pw = p.power_of(out.best);
+  switch (o.objective) {
+    case Objective::discharge:
+      out.objective = q;
+      break;
+    case Objective::efficiency:
+      out.objective = pw > 0 ? q / pw : 0.0;
+      break;
+    case Objective::specific_energy: {
+      const double mass = out.best.discharge.mass_kg_s;
+      out.objective = mass > 0 ? pw / mass : std::numeric_limits<double>::infinity();
+      break;
+    }
+  }
+  if (!best.e.usable) {
+    out.status = Status::failed;
+    out.message = "no design point could be solved: " + out.best.message;
+  } else if (!p.feasible(best.e)) {
+    out.status = Status::infeasible;
+    out.message = fmt::format(
+        "no evaluated design satisfies the constraints (least violation {:.3g}, relative)",
+        best.e.violation);
+  } else if (!(best.e.value > 0)) {
+    out.status = Status::stick;
+    out.message = "every evaluated design sticks (zero discharge)";
+  } else {
+    out.status = Status::converged;
+    out.message = lr < 0 && lr != NLOPT_ROUNDOFF_LIMITED
+                      ? "the local stage stopped with an error; the best point found is reported"
+                      : "optimum found";
+  }
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace screwflow::design

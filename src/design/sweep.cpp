@@ -1,0 +1,79 @@
+// Parameter sweeps: build and validate every point, then solve them in parallel (OpenMP).
+
+#include <exception>
+
+#include <fmt/format.h>
+
+#include "screwflow/case_io.hpp"
+#include "screwflow/design.hpp"
+
+namespace screwflow::design {
+
+std::vector<double> SweepAxis::values() const {
+  std::vector<double> v;
+  if (points < 1) return v;
+  if (points == 1) return {from};
+  v.reserve(static_cast<std::size_t>(points));
+  for (int i = 0; i < points; ++i) {
+    // Exact end points (no accumulated rounding): from at i = 0, to at i = points - 1.
+    const double t = static_cast<double>(i) / (points - 1);
+    v.push_back(i == points - 1 ? to : from + t * (to - from));
+  }
+  return v;
+}
+
+namespace {
+void check_axis(const SweepAxis& a, const char* option) {
+  if (a.points < 1 || a.points > 100000)
+    throw InputError("(command line)", option, std::to_string(a.points),
+                     "the number of points must be in [1, 100000]");
+  canonical_key(a.key);
+}
+}  // namespace
+
+std::vector<SweepPoint> run_sweep(const CaseSpec& base, const SweepSpec& spec) {
+  check_axis(spec.param, "--points");
+  if (spec.param2) check_axis(*spec.param2, "--points2");
+  const std::vector<Closure> closures =
+      spec.closures.empty() ? std::vector<Closure>{base.model.closure} : spec.closures;
+  const std::vector<double> v1 = spec.param.values();
+  const std::vector<double> v2 = spec.param2 ? spec.param2->values() : std::vector<double>{0.0};
+  const std::string k1 = canonical_key(spec.param.key);
+  const std::string k2 = spec.param2 ? canonical_key(spec.param2->key) : std::string();
+  if (spec.param2 && k1 == k2)
+    throw InputError("(command line)", "--param2", k2, "must differ from --param");
+
+  // Build and validate every point first: bad input solves nothing.
+  std::vector<SweepPoint> points;
+  points.reserve(closures.size() * v1.size() * v2.size());
+  for (Closure cl : closures)
+    for (double b : v2)
+      for (double a : v1) {
+        SweepPoint p;
+        p.closure = cl;
+        p.values.emplace_back(k1, a);
+        if (spec.param2) p.values.emplace_back(k2, b);
+        p.spec = base;
+        p.spec.model.closure = cl;
+        set_parameters(p.spec, p.values);
+        points.push_back(std::move(p));
+      }
+
+  // Each point is independent and written to its own slot: the result does not depend on the
+  // thread count or the schedule. Exceptions cannot leave an OpenMP region; keep the first.
+  const long n = static_cast<long>(points.size());
+  std::vector<std::exception_ptr> errors(points.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long i = 0; i < n; ++i) {
+    try {
+      points[static_cast<std::size_t>(i)].result = solve(points[static_cast<std::size_t>(i)].spec);
+    } catch (...) {
+      errors[static_cast<std::size_t>(i)] = std::current_exception();
+    }
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return points;
+}
+
+}  // namespace screwflow::design
