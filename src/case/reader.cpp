@@ -18,6 +18,16 @@ std::string Section::full_key(std::string_view key) const {
 }
 
 void Section::fail(std::string_view key, const std::string& value, const std::string& rule) const {
+  // A missing key is most often a misspelt one: name the misspelling instead.
+  if (value == "(missing)" && table_) {
+    for (const auto& [k, v] : *table_) {
+      const std::string other(k.str());
+      if (known_.count(other)) continue;
+      if (closest_match(other, {std::string(key)}) == key)
+        throw InputError(file_, full_key(other), format_value(v),
+                         "is not a known key (did you mean '" + full_key(key) + "'?)");
+    }
+  }
   throw InputError(file_, full_key(key), value, rule);
 }
 

@@ -28,6 +28,7 @@ void add_solve_command(CLI::App& app) {
   sub->callback([args]() {
     throw CLI::RuntimeError(guarded([&]() {
       const CaseSpec c = load_case_args(args->c);
+      check_output_file(args->out);
       const SolveResult r = solve(c);
       const nlohmann::json j = result_json(c, r);
       require_finite(j);

@@ -1,8 +1,10 @@
 #include "cli/common.hpp"
 
 #include <omp.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -43,6 +45,20 @@ int guarded(const std::function<int()>& body) {
 void apply_threads(int threads) {
   if (threads < 0) throw UsageError("--threads = " + std::to_string(threads) + ": must be >= 0");
   if (threads > 0) omp_set_num_threads(threads);
+}
+
+void check_output_file(const std::string& path) {
+  if (path.empty() || path == "-") return;
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) throw UsageError("output file '" + path + "' is a directory");
+  if (!fs::is_directory(dir, ec))
+    throw UsageError("output file '" + path + "': directory '" + dir.string() + "' does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw UsageError("output file '" + path + "': directory '" + dir.string() +
+                     "' is not writable");
 }
 
 void emit(const std::string& path, const std::string& text) {

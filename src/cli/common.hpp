@@ -37,6 +37,11 @@ int guarded(const std::function<int()>& body);
 // Sets the OpenMP thread count from --threads (0 = leave OMP_NUM_THREADS / the default).
 void apply_threads(int threads);
 
+// Checks, before any work is done, that an output file can be created at path (its directory exists
+// and is writable, and path is not a directory). Throws UsageError naming the path. "" and "-"
+// pass.
+void check_output_file(const std::string& path);
+
 // Writes text atomically to path, or to stdout when path is empty or "-".
 void emit(const std::string& path, const std::string& text);
 

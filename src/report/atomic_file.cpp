@@ -1,5 +1,7 @@
 #include "screwflow/atomic_file.hpp"
 
+#include "screwflow/interrupt.hpp"
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -19,6 +21,10 @@ std::runtime_error os_error(const std::string& what, const std::string& path) {
 
 void write_file_atomic(const std::string& path, std::string_view content) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  detail::set_pending_temporary(tmp.c_str());
+  struct Clear {
+    ~Clear() { detail::set_pending_temporary(nullptr); }
+  } clear;
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw os_error("cannot write", path);
   const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size() &&

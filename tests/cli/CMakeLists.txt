@@ -1,2 +1,2 @@
-screwflow_add_test(cli SOURCES test_cli_solve.cpp
+screwflow_add_test(cli SOURCES test_cli_solve.cpp test_bad_input.cpp
   LINKS nlohmann_json::nlohmann_json screwflow::core)
