@@ -1,0 +1,49 @@
+// Case keys set on a CaseSpec: the pitch / pitch-ratio pair, ordering of geometry, bad input.
+
+#include <catch2/catch.hpp>
+
+#include "design/design_cases.hpp"
+#include "screwflow/case_io.hpp"
+#include "screwflow/design.hpp"
+
+using namespace screwflow;
+using namespace screwflow::design;
+
+TEST_CASE("PitchRatioCanBeSetOnACaseThatGivesThePitch", "[design]") {
+  CaseSpec c = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "isotropic"), "t.toml");
+  set_parameters(c, {{"geometry.pitch_ratio", 3.0}});
+  CHECK(c.geometry.pitch_m == Approx(3.0 * 0.038).epsilon(1e-15));
+  CHECK(c.geometry.pitch_ratio() == Approx(3.0).epsilon(1e-15));
+}
+
+TEST_CASE("RatiosAreAppliedAfterDiametersWhateverTheOrder", "[design]") {
+  CaseSpec a = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "isotropic"), "t.toml");
+  CaseSpec b = a;
+  set_parameters(a, {{"pitch_ratio", 1.5}, {"geometry.barrel_diameter", 0.05}});
+  set_parameters(b, {{"geometry.barrel_diameter", 0.05}, {"pitch_ratio", 1.5}});
+  CHECK(a.geometry.pitch_m == Approx(0.075).epsilon(1e-15));
+  CHECK(b.geometry.pitch_m == a.geometry.pitch_m);
+  set_parameters(a, {{"shaft_ratio", 0.25}});
+  CHECK(a.geometry.shaft_radius_m == Approx(0.25 * 0.025).epsilon(1e-15));
+}
+
+TEST_CASE("ShortKeysResolveToTheirSection", "[design]") {
+  CHECK(canonical_key("pitch_ratio") == "geometry.pitch_ratio");
+  CHECK(canonical_key("speed_rpm") == "operation.speed_rpm");
+  CHECK(canonical_key("friction.flight") == "friction.flight");
+  // barrel, shaft and flight exist only in [friction]; shaft_diameter only in [geometry].
+  CHECK(canonical_key("shaft_diameter") == "geometry.shaft_diameter");
+}
+
+TEST_CASE("UnknownOrInvalidParametersAreInputErrors", "[design]") {
+  CaseSpec c = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "isotropic"), "t.toml");
+  CHECK_THROWS_AS(set_parameters(c, {{"geometry.pitchratio", 2.0}}), InputError);
+  CHECK_THROWS_AS(set_parameters(c, {{"geometry.shaft_ratio", 1.0}}), InputError);
+  CHECK_THROWS_AS(set_parameters(c, {{"geometry.shaft_diameter", 0.04}}), InputError);
+  CHECK_THROWS_AS(set_parameters(c, {{"friction.barrel", -0.1}}), InputError);
+  CHECK_THROWS_AS(set_parameters(c, {{"model.nodes", 2.5}}), InputError);
+  CaseSpec d = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "isotropic"), "t.toml");
+  SweepSpec s;
+  s.param = {"geometry.pitch_ratio", 1.0, -1.0, 5};  // the last point is invalid: nothing is solved
+  CHECK_THROWS_AS(run_sweep(d, s), InputError);
+}
