@@ -1,0 +1,91 @@
+// bench_design: sweep throughput (model solves per second at 1 and 2 OpenMP threads) and the time
+// of one optimisation, for the closed-form closures and least squares (Ipopt). Usage: bench_design
+// [CASE.toml]   (default cases/friction_isotropic.toml) Targets (issue 4): a 200-point
+// least-squares sweep under 1 s on 2 cores; an optimisation under 0.5 s.
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "screwflow/case_io.hpp"
+#include "screwflow/design.hpp"
+
+using namespace screwflow;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Best of `repeats` wall times of a 200-point pitch-ratio sweep; also counts unusable points.
+double sweep_seconds(const CaseSpec& c, Closure closure, int threads, int repeats, int& failed) {
+  omp_set_num_threads(threads);
+  design::SweepSpec s;
+  s.param = {"geometry.pitch_ratio", 0.2, 8.0, 200};
+  s.closures = {closure};
+  double best = 1e300;
+  for (int k = 0; k < repeats; ++k) {
+    const auto t0 = Clock::now();
+    const auto pts = design::run_sweep(c, s);
+    best = std::min(best, seconds_since(t0));
+    failed = 0;
+    for (const auto& p : pts) failed += p.result.usable() ? 0 : 1;
+  }
+  return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string path = argc > 1 ? argv[1] : "cases/friction_isotropic.toml";
+  CaseSpec base;
+  try {
+    base = load_case(path);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "bench_design: {}\n(run from the repository root or give a case file)\n",
+               e.what());
+    return 2;
+  }
+  fmt::print("bench_design: {} ({}), {} OpenMP processors\n\n", base.name, path,
+             omp_get_num_procs());
+  fmt::print("{:<15} {:>7} {:>12} {:>14} {:>8}\n", "closure", "threads", "sweep (s)", "solves/s",
+             "failed");
+  for (Closure cl : {Closure::isotropic, Closure::darnell_mol, Closure::least_squares}) {
+    const bool cheap = cl != Closure::least_squares;
+    for (int threads : {1, 2}) {
+      int failed = 0;
+      const double t = sweep_seconds(base, cl, threads, cheap ? 50 : 2, failed);
+      fmt::print("{:<15} {:>7} {:>12.4g} {:>14.4g} {:>8}\n", to_string(cl), threads, t, 200 / t,
+                 failed);
+    }
+  }
+  omp_set_num_threads(2);
+  fmt::print("\n{:<15} {:>14} {:>12} {:>12} {:>10}  {}\n", "closure", "optimum p/D_b", "median (s)",
+             "min (s)", "solves", "status");
+  for (Closure cl : {Closure::frictionless, Closure::isotropic, Closure::darnell_mol,
+                     Closure::lateral_stress, Closure::least_squares}) {
+    CaseSpec c = base;
+    c.model.closure = cl;
+    if (cl == Closure::frictionless) c.friction.shaft = c.friction.flight = 0;
+    const int repeats = cl == Closure::least_squares ? 3 : 21;
+    std::vector<double> times;
+    design::OptimizeResult r;
+    for (int k = 0; k < repeats; ++k) {
+      const auto t0 = Clock::now();
+      r = design::optimize(c, design::OptimizeOptions{});
+      times.push_back(seconds_since(t0));
+    }
+    std::sort(times.begin(), times.end());
+    fmt::print("{:<15} {:>14.10g} {:>12.4g} {:>12.4g} {:>10}  {}{}\n", to_string(cl),
+               r.optimum.at(0).second, times[times.size() / 2], times.front(), r.evaluations,
+               to_string(r.status), r.status == Status::converged ? "" : ": " + r.message);
+  }
+  return 0;
+}
