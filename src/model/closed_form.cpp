@@ -96,7 +96,8 @@ PressureMoments isotropic_moments(const Geometry& g, const Friction& f, PushShap
   const PushIntegrals G = push_integrals(g, push);
   const double D = G.g1 - f.flight * h * G.g0;
   const double q = (f.barrel * rb * p * std::sin(phi_b_rad) + f.shaft * p * rs * h / Ss +
-                    2 * lambda * f.flight * h * H) / D;
+                    2 * lambda * f.flight * h * H) /
+                   D;
   const double r1 = 0.5 * (rb * rb - rs * rs), r2 = (rb * rb * rb - rs * rs * rs) / 3.0;
   PressureMoments mo;
   mo.pb0 = p;

@@ -5,37 +5,29 @@
 #include <chrono>
 #include <cmath>
 
+#include "model/closures.hpp"
+#include "screwflow/balances.hpp"
 #include "screwflow/case_io.hpp"
 #include "screwflow/closed_form.hpp"
+#include "screwflow/pressure_field.hpp"
 
 namespace screwflow {
 
 const char* to_string(Status s) {
   switch (s) {
-    case Status::converged: return "converged";
-    case Status::stick: return "stick";
-    case Status::infeasible: return "infeasible";
-    case Status::failed: return "failed";
+    case Status::converged:
+      return "converged";
+    case Status::stick:
+      return "stick";
+    case Status::infeasible:
+      return "infeasible";
+    case Status::failed:
+      return "failed";
   }
   return "?";
 }
 
 namespace {
-
-// (Fz), (Tz) and the exact relation (Tz) - h (Fz), e_z parts of ../shared/PHYSICS.md.
-void ez_residuals(const Geometry& g, const Friction& f, double phi, const PressureMoments& m,
-                  BalanceResiduals& r) {
-  const double rb = g.barrel_radius_m, rs = g.shaft_radius_m, h = g.lead_m();
-  const double as = g.helix_angle_rad(rs);
-  r.fz = -f.barrel * rb * std::sin(phi) * m.pb0 - f.shaft * rs * std::sin(as) * m.ps0 +
-         (m.ptw1 - m.plw1) - f.flight * h * (m.plw0 + m.ptw0);
-  r.tz = -f.barrel * rb * rb * std::cos(phi) * m.pb0 + f.shaft * rs * rs * std::cos(as) * m.ps0 +
-         h * (m.ptw1 - m.plw1) + f.flight * (m.plw2 + m.ptw2);
-  r.exact = f.barrel * rb * rb * m.pb0 * std::cos(phi + g.barrel_helix_angle_rad()) /
-                std::cos(g.barrel_helix_angle_rad()) -
-            f.shaft * rs * std::hypot(rs, h) * m.ps0 -
-            f.flight * (m.plw2 + m.ptw2 + h * h * (m.plw0 + m.ptw0));
-}
 
 void fill_common(const CaseSpec& c, SolveResult& r) {
   const auto& g = c.geometry;
@@ -46,10 +38,10 @@ void fill_common(const CaseSpec& c, SolveResult& r) {
   // Drive torque on one pitch: 2 pi times the barrel friction torque per unit dtheta, which (Tz)
   // equates to the screw's torque on the plug; per unit mean barrel pressure, Pb0 = p.
   const double rb = g.barrel_radius_m;
-  r.torque_per_pressure_m3 = r.status == Status::converged
-                                 ? 2 * kPi * c.friction.barrel * rb * rb * std::cos(r.phi_b_rad) *
-                                       r.moments.pb0
-                                 : 0.0;
+  r.torque_per_pressure_m3 =
+      r.status == Status::converged
+          ? 2 * kPi * c.friction.barrel * rb * rb * std::cos(r.phi_b_rad) * r.moments.pb0
+          : 0.0;
   r.power_per_pressure_m3_s = omega * r.torque_per_pressure_m3;
   if (c.operation.barrel_pressure_pa) {
     r.torque_n_m = r.torque_per_pressure_m3 * *c.operation.barrel_pressure_pa;
@@ -72,7 +64,19 @@ void solve_closed(const CaseSpec& c, SolveResult& r, const ClosedForm& cf, PushS
   r.status = Status::converged;
   r.phi_b_rad = *phi;
   r.moments = isotropic_moments(c.geometry, c.friction, push, lateral_ratio, *phi);
-  ez_residuals(c.geometry, c.friction, *phi, r.moments, r.residuals);
+  // Corrected balances: the side resultants take up (Fr), (Ft), (Tr), (Tt); (Fz), (Tz) and the
+  // exact relation are the real checks.
+  r.residuals = corrected_residuals(c.geometry, c.friction, *phi, r.moments,
+                                    side_resultants(c.geometry, c.friction, *phi, r.moments));
+  if (push == PushShape::uniform) {
+    // The field itself is representable on the nodes: P_b = P_s = 1, P_lw = lambda, P_tw = lambda +
+    // q.
+    const double H = c.geometry.gap_m();
+    r.profiles = uniform_profiles(c.geometry, c.model.nodes, 1.0);
+    const double lambda = r.moments.plw0 / H, q = (r.moments.ptw0 - r.moments.plw0) / H;
+    r.profiles.leading.assign(r.profiles.leading.size(), lambda);
+    r.profiles.trailing.assign(r.profiles.trailing.size(), lambda + q);
+  }
   r.message = "closed form";
 }
 
@@ -109,18 +113,21 @@ SolveResult solve(const CaseSpec& c) {
       solve_closed(c, r, isotropic_coefficients(c.geometry, f, c.model.push), c.model.push, 1.0);
       break;
     case Closure::lateral_stress:
-      solve_closed(c, r,
-                   isotropic_coefficients(c.geometry, f, c.model.push, c.model.lateral_stress_ratio),
-                   c.model.push, c.model.lateral_stress_ratio);
+      solve_closed(
+          c, r, isotropic_coefficients(c.geometry, f, c.model.push, c.model.lateral_stress_ratio),
+          c.model.push, c.model.lateral_stress_ratio);
       break;
     case Closure::darnell_mol:
       solve_closed(c, r, darnell_mol_coefficients(c.geometry, f), PushShape::line, 1.0);
       break;
     case Closure::least_squares:
+      model::solve_least_squares(c, r);
+      break;
     case Closure::bounds:
+      model::solve_bounds(c, r);
+      break;
     case Closure::paper:
-      r.status = Status::failed;
-      r.message = std::string("closure '") + to_string(r.closure) + "' is not implemented yet";
+      model::solve_paper(c, r);
       break;
   }
   fill_common(c, r);

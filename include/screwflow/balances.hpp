@@ -1,0 +1,80 @@
+#pragma once
+// The six momentum balances of the wedge element of the rigid plug (../shared/PHYSICS.md "The six
+// balances"; Gupta and Nott, eqs. 2.14-2.19 and tables 1-2), per unit dtheta, in two forms:
+//   corrected: with the resultants of the tractions on the two r-z side faces of the element;
+//   paper:     as printed (no side-face terms except Pbar in (Fr)).
+// Every balance is homogeneous of degree one in pressure, so any pressure unit (Pa, or the mean
+// barrel pressure) may be used; residuals then carry that unit times m^2 (forces) or m^3 (torques).
+
+#include <functional>
+
+#include "screwflow/case.hpp"
+#include "screwflow/solve.hpp"
+
+namespace screwflow {
+
+enum class BalanceForm { corrected, paper };
+const char* to_string(BalanceForm f);
+
+// Resultants of the side-face tractions (per unit dtheta). The two side faces map onto each other
+// by a screw motion, so they contribute nothing to the e_z balances. With sigma the stress in the
+// plug:
+//   pbar       = the normal-pressure resultant (the paper's P-bar), enters (Fr) and -h pbar in
+//   (Tr); zbar       = its first zeta-moment, enters -zbar in (Tt); sr00       = the resultant of
+//   sigma_r_theta, enters (Ft) and -h sr00 in (Tt); sr01_sz10  = S^r_01 + S^z_10, the zeta-moment
+//   of sigma_r_theta plus the r-moment of sigma_z_theta,
+//                enters (Tr) (only the sum appears).
+struct SideResultants {
+  double pbar = 0, zbar = 0, sr00 = 0, sr01_sz10 = 0;
+};
+
+// All six residuals and the exact relation for plug angle phi_b, wall moments m and side resultants
+// (corrected form). exact = (Tz) - h (Fz), written out as in PHYSICS.md "The exact relation".
+BalanceResiduals corrected_residuals(const Geometry& g, const Friction& f, double phi_b_rad,
+                                     const PressureMoments& m, const SideResultants& side);
+
+// The printed balances: (Fr) uses m.pbar, the other side terms are absent.
+BalanceResiduals paper_residuals(const Geometry& g, const Friction& f, double phi_b_rad,
+                                 const PressureMoments& m);
+
+// The side resultants that make (Fr), (Ft), (Tr) and (Tt) of the corrected form hold exactly for
+// the given wall moments (the wall moments alone fix them; m.pbar is ignored).
+SideResultants side_resultants(const Geometry& g, const Friction& f, double phi_b_rad,
+                               const PressureMoments& m);
+
+// Margins of the side-face sign conditions for a compressive sigma_theta_theta: each must be >= 0.
+//   pbar >= 0, zbar >= 0, p pbar - zbar >= 0.
+struct SideSignMargins {
+  double pbar = 0, zbar = 0, p_pbar_minus_zbar = 0;
+  bool satisfied(double tol = 0.0) const {
+    return pbar >= -tol && zbar >= -tol && p_pbar_minus_zbar >= -tol;
+  }
+};
+SideSignMargins side_sign_margins(const Geometry& g, const SideResultants& side);
+
+// The closed-form upper bound of phi_b over all non-negative pressure fields (PHYSICS.md "Why a
+// closure is needed"): cot(phi_UB) = min over r in [r_s, r_b] of (r / r_b)(tan alpha(r) + mu_w) /
+// (1 - mu_w tan alpha(r)), attained at r* = h (mu_w + sqrt(1 + mu_w^2)) (clamped into [r_s, r_b]).
+// Returns 0 when the flights self-lock at every radius (r_b <= mu_w h). Independent of mu_b and
+// mu_s.
+double phi_upper_bound_rad(const Geometry& g, const Friction& f);
+
+// A stress-free check of the element's geometry: the net force and torque (about the axis point on
+// the leading flight at theta = 0) of an arbitrary traction field over the closed surface of a
+// finite wedge theta in [0, dtheta], by tensor Gauss quadrature of `order` points per direction on
+// each of the six faces (barrel, shaft, leading flight, trailing flight, two side faces), order
+// <= 8. Vectors are Cartesian (x, y, z); traction(face, x, n) gives the traction on the element at
+// point x with outward unit normal n.
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+};
+enum class ElementFace { barrel, shaft, leading, trailing, side_start, side_end };
+struct ForceTorque {
+  Vec3 force;
+  Vec3 torque;
+};
+using TractionField = std::function<Vec3(ElementFace face, const Vec3& x, const Vec3& n)>;
+ForceTorque wedge_resultant(const Geometry& g, double dtheta_rad, int order,
+                            const TractionField& traction);
+
+}  // namespace screwflow

@@ -1,0 +1,45 @@
+#pragma once
+// Pieces shared by the Ipopt-backed closures.
+
+#include <optional>
+#include <string>
+
+#include "model/nlp.hpp"
+#include "model/plug_nlp.hpp"
+#include "screwflow/balances.hpp"
+#include "screwflow/case.hpp"
+#include "screwflow/solve.hpp"
+
+namespace screwflow::model {
+
+// phi_b below this (rad) is the lower bound phi_b = 0: the plug sticks.
+inline constexpr double kStickPhiRad = 1e-7;
+
+// The prior of the case on N nodes: uniform, or the walls.csv of [model] prior (InputError if bad).
+PressureProfiles case_prior(const CaseSpec& c);
+
+// A uniform prior (1) for the bounds closure: uniform zeta nodes; on the flights cosine-spaced r
+// nodes plus three nodes at r_focus and r_focus +- 1e-3 (r_b - r_s) (r_focus clamped inside). The
+// field of largest phi_b concentrates the push at r* of the closed-form bound (PHYSICS.md), which a
+// uniform grid of 41 nodes misses by up to 0.1 degree; a narrow hat at r* recovers it to ~1e-6.
+PressureProfiles graded_uniform_prior(const Geometry& g, int nodes, double r_focus_m);
+
+// The radius at which the closed-form upper bound is attained: r* = h (mu_w + sqrt(1 + mu_w^2))
+// clamped into [r_s, r_b].
+double bound_radius_m(const Geometry& g, const Friction& f);
+
+// A starting plug angle inside (0, phi_UB): the isotropic closed form when it has a root.
+double start_phi(const CaseSpec& c, double phi_ub);
+
+// Why the plug cannot move before any solve (no barrel friction, self-locking flights), or nullopt.
+std::optional<std::string> stick_reason(const CaseSpec& c, double phi_ub);
+
+// Fills phi_b, profiles, moments (mean barrel pressure 1) and the residuals of the given form.
+void fill_from_solution(const CaseSpec& c, const PlugNlp& nlp, const NlpSolution& s,
+                        BalanceForm form, SolveResult& r);
+
+void set_stick(SolveResult& r, const std::string& why);
+
+std::string describe(const NlpSolution& s);
+
+}  // namespace screwflow::model

@@ -1,0 +1,88 @@
+#pragma once
+// The plug NLP shared by the least-squares, bounds and paper closures (../shared/PHYSICS.md "Why a
+// closure is needed"). Lengths are scaled by r_b and pressures by the mean barrel pressure, so
+// every quantity the solver sees is of order one.
+//
+// Variables: x = [phi_b, barrel nodes (N), shaft nodes (N), leading-flight nodes (N), trailing
+// (N)], 0 <= phi_b <= pi/2 - alpha_b (the exact relation forbids more), nodal pressures >= 0.
+// Constraints (least-squares, bounds): (Fz) = 0, exact relation = 0, Pb0 = p (mean barrel pressure
+// 1), Pbar >= 0, Zbar >= 0, p Pbar - Zbar >= 0, where Pbar and Zbar are the side-face resultants
+// that (Fr), (Ft) and (Tt) of the corrected balances require. Constraints (paper): (Fz) = 0, exact
+// = 0 (so also (Tz) = 0), Pb0 = p, Pbar >= 0. Objectives:
+//   least_squares: sum over surfaces of int (P - P_hat)^2 dA  (dA = r_b dzeta, r_s dzeta,
+//                  sqrt(r^2 + h^2) dr per unit dtheta);
+//   max_phi / min_phi: -phi_b / phi_b;
+//   paper: (Ft)^2 + (Tr)^2 + (Tt)^2 of the printed balances (scaled), plus ls_weight times the
+//          least-squares term so that the minimiser is unique.
+// Every constraint and residual has the form sum_m (a_m + s_m sin(phi) + c_m cos(phi)) M_m(P) over
+// the ten wall moments M_m, each linear in the nodal values, so derivatives are exact and cheap.
+
+#include <array>
+#include <vector>
+
+#include "model/nlp.hpp"
+#include "screwflow/case.hpp"
+#include "screwflow/solve.hpp"
+
+namespace screwflow::model {
+
+enum class PlugObjective { least_squares, max_phi, min_phi, paper };
+
+// sum_m (a_m + s_m sin(phi) + c_m cos(phi)) M_m with M = (pb0, pb1, ps0, ps1, plw0, plw1, plw2,
+// ptw0, ptw1, ptw2).
+struct MomentForm {
+  std::array<double, 10> a{}, s{}, c{};
+  MomentForm& operator+=(const MomentForm& o);
+  MomentForm operator*(double k) const;
+};
+
+class PlugNlp : public Nlp {
+ public:
+  // prior: nodal values (normalised to mean barrel pressure 1) on its own grids, N = nodes each;
+  // the prior's grids are the NLP's grids. phi_start: the starting plug angle.
+  PlugNlp(const Geometry& g, const Friction& f, int nodes, PlugObjective objective,
+          const PressureProfiles& prior, double phi_start, double ls_weight = 0.0);
+
+  double objective(const double* x) const override;
+  void gradient(const double* x, double* grad) const override;
+  void constraints(const double* x, double* g) const override;
+  void jacobian_values(const double* x, double* values) const override;
+  void hessian_values(const double* x, double sigma, const double* lambda,
+                      double* values) const override;
+
+  // The solution in SI coordinates (nodes in m), pressures normalised to mean barrel pressure 1.
+  PressureProfiles profiles(const std::vector<double>& x) const;
+  int nodes() const { return nodes_; }
+
+ private:
+  struct VarMoments {
+    int count = 0;
+    std::array<int, 3> moment{};
+    std::array<double, 3> weight{};
+  };
+  std::array<double, 10> moments(const double* x) const;
+  double form_value(const MomentForm& f, double phi, const std::array<double, 10>& M) const;
+  // d/dP_j of a form at phi, for variable j >= 1.
+  double form_dp(const MomentForm& f, double sn, double cs, int j) const;
+  double form_dphi(const MomentForm& f, double sn, double cs,
+                   const std::array<double, 10>& M) const;
+  double form_dphi2(const MomentForm& f, double sn, double cs,
+                    const std::array<double, 10>& M) const;
+  double form_dphi_dp(const MomentForm& f, double sn, double cs, int j) const;
+  double ls_value(const double* x) const;
+
+  Geometry g_;    // scaled: r_b = 1
+  double rb_si_;  // the length scale
+  std::vector<double> zeta_si_, r_si_;  // the grids, m
+  int nodes_;
+  PlugObjective objective_;
+  double ls_weight_;
+  std::vector<MomentForm> cons_;              // one per constraint
+  std::vector<MomentForm> residual_;          // paper: the squared residuals
+  std::vector<VarMoments> var_;               // per variable (index 0, phi, unused)
+  std::vector<double> prior_;                 // per variable (index 0 unused)
+  std::vector<double> mass_diag_, mass_off_;  // area-weighted mass matrix, per variable
+  std::vector<int> h_diag_, h_off_;           // Hessian entry of (j, j) and (j + 1, j), -1 if none
+};
+
+}  // namespace screwflow::model

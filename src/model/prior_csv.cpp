@@ -1,0 +1,171 @@
+// The walls.csv reader (include/screwflow/prior.hpp).
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "screwflow/case_io.hpp"
+#include "screwflow/pressure_field.hpp"
+#include "screwflow/prior.hpp"
+
+namespace screwflow {
+
+namespace {
+
+constexpr const char* kHeader =
+    "surface,coordinate_m,pressure_pa,pressure_stderr_pa,shear_pa,samples";
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream is(line);
+  while (std::getline(is, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+double number(const std::string& cell, const std::string& source, const std::string& key,
+              int line) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(cell, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != cell.size())
+    throw InputError(source, key + " (line " + std::to_string(line) + ")", "\"" + cell + "\"",
+                     "must be a number");
+  if (!std::isfinite(v))
+    throw InputError(source, key + " (line " + std::to_string(line) + ")", cell, "must be finite");
+  return v;
+}
+
+}  // namespace
+
+WallProfiles parse_walls_csv(const std::string& text, const std::string& source) {
+  std::istringstream is(text);
+  std::string line;
+  if (!std::getline(is, line))
+    throw InputError(source, "header", "(empty file)", std::string("must be ") + kHeader);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != kHeader)
+    throw InputError(source, "header", "\"" + line + "\"",
+                     std::string("must be exactly ") + kHeader);
+  // (sum, count) per surface and coordinate.
+  std::map<std::string, std::map<double, std::pair<double, int>>> acc;
+  int lineno = 1;
+  while (std::getline(is, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const auto c = split(line);
+    if (c.size() != 6)
+      throw InputError(source, "line " + std::to_string(lineno), "\"" + line + "\"",
+                       "must have 6 comma-separated fields");
+    const std::string& surface = c[0];
+    if (surface != "barrel" && surface != "shaft" && surface != "leading" && surface != "trailing")
+      throw InputError(source, "surface (line " + std::to_string(lineno) + ")",
+                       "\"" + surface + "\"", "must be one of barrel, shaft, leading, trailing");
+    const double x = number(c[1], source, "coordinate_m", lineno);
+    const double p = number(c[2], source, "pressure_pa", lineno);
+    const double se = number(c[3], source, "pressure_stderr_pa", lineno);
+    number(c[4], source, "shear_pa", lineno);
+    const double n = number(c[5], source, "samples", lineno);
+    if (p < 0)
+      throw InputError(source, "pressure_pa (line " + std::to_string(lineno) + ")", c[2],
+                       "must be >= 0 (contacts only push)");
+    if (se < 0)
+      throw InputError(source, "pressure_stderr_pa (line " + std::to_string(lineno) + ")", c[3],
+                       "must be >= 0");
+    if (n < 0 || n != std::floor(n))
+      throw InputError(source, "samples (line " + std::to_string(lineno) + ")", c[5],
+                       "must be a whole number >= 0");
+    auto& cell = acc[surface][x];
+    cell.first += p;
+    cell.second += 1;
+  }
+  WallProfiles w;
+  w.source = source;
+  auto fill = [&](const char* name, WallSamples& s) {
+    for (const auto& [x, sum] : acc[name]) {
+      s.coordinate_m.push_back(x);
+      s.pressure_pa.push_back(sum.first / sum.second);
+    }
+  };
+  fill("barrel", w.barrel);
+  fill("shaft", w.shaft);
+  fill("leading", w.leading);
+  fill("trailing", w.trailing);
+  return w;
+}
+
+WallProfiles read_walls_csv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "prior", path, "must name a readable CSV file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_walls_csv(ss.str(), path);
+}
+
+namespace {
+
+std::vector<double> interpolate(const WallSamples& s, const std::vector<double>& nodes, double lo,
+                                double hi, const std::string& source, const char* surface) {
+  const double tol = 1e-6 * (hi - lo);
+  for (double x : s.coordinate_m)
+    if (x < lo - tol || x > hi + tol)
+      throw InputError(
+          source, std::string("coordinate_m (") + surface + ")", std::to_string(x),
+          "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] for this geometry");
+  std::vector<double> v(nodes.size());
+  const auto& X = s.coordinate_m;
+  const auto& P = s.pressure_pa;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const double x = nodes[i];
+    if (x <= X.front()) {
+      v[i] = P.front();
+    } else if (x >= X.back()) {
+      v[i] = P.back();
+    } else {
+      const auto k = static_cast<std::size_t>(std::upper_bound(X.begin(), X.end(), x) - X.begin());
+      const double t = (x - X[k - 1]) / (X[k] - X[k - 1]);
+      v[i] = (1 - t) * P[k - 1] + t * P[k];
+    }
+  }
+  return v;
+}
+
+}  // namespace
+
+PressureProfiles prior_on_nodes(const WallProfiles& w, const Geometry& g, int nodes) {
+  PressureProfiles p = uniform_profiles(g, nodes, 1.0);
+  auto need = [&](const WallSamples& s, const char* surface) {
+    if (s.coordinate_m.empty())
+      throw InputError(w.source, "surface", surface,
+                       "the prior needs at least one row per surface");
+  };
+  need(w.barrel, "barrel");
+  need(w.leading, "leading");
+  need(w.trailing, "trailing");
+  if (g.shaft_radius_m > 0) need(w.shaft, "shaft");
+  p.barrel = interpolate(w.barrel, p.zeta_m, 0, g.pitch_m, w.source, "barrel");
+  if (!w.shaft.coordinate_m.empty())
+    p.shaft = interpolate(w.shaft, p.zeta_m, 0, g.pitch_m, w.source, "shaft");
+  p.leading =
+      interpolate(w.leading, p.r_m, g.shaft_radius_m, g.barrel_radius_m, w.source, "leading");
+  p.trailing =
+      interpolate(w.trailing, p.r_m, g.shaft_radius_m, g.barrel_radius_m, w.source, "trailing");
+  const double mean = mean_barrel_pressure(g, p);
+  if (!(mean > 0))
+    throw InputError(w.source, "pressure_pa (barrel)", std::to_string(mean),
+                     "the mean barrel pressure of the prior must be > 0");
+  if (w.shaft.coordinate_m.empty()) p.shaft.assign(p.shaft.size(), mean);
+  for (auto* v : {&p.barrel, &p.shaft, &p.leading, &p.trailing})
+    for (double& x : *v) x /= mean;
+  return p;
+}
+
+}  // namespace screwflow
