@@ -1,0 +1,170 @@
+#pragma once
+// Measurement of a DEM run of one pitch of the conveyor, independent of the code that produced the
+// particles (screwflow's own DEM, or LIGGGHTS dumps read by an importer): the Appendix of Gupta and
+// Nott, "The post-processing analysis".
+//
+// Frames and conventions (the same in every producer):
+//   - Lab frame, z along the screw axis, periodic with period p = geometry.pitch_m. The barrel is
+//   at
+//     rest; the screw (shaft and flight) turns at +omega about +e_z.
+//   - The screw angle Theta is the rotation of the screw since the reference position. The flight
+//     mid-surface is the helicoid z + h (theta - Theta) = 0 (mod p), h = p / (2 pi): at Theta = 0
+//     it passes through every point (r, theta = 0, z = 0). With omega > 0 it advances along +z.
+//   - For a point, a = (z + h (theta - Theta)) mod p in [0, p) is its axial height above the flight
+//     sheet below it; zeta = p - a is the axial depth below the leading flight (0 ... p), as in the
+//     model (../shared/PHYSICS.md). The sheet below (a < p / 2 nearer) is the trailing, pushing
+//     flight; the sheet above is the leading flight.
+//
+// Use: construct, then for every sample call begin_sample(), add_particle() for every particle,
+// add_pair_contact() for every particle-particle contact, add_wall_contact() for every
+// particle-wall contact, end_sample(); finally result(). Samples must be spread evenly over a whole
+// number of screw turns (the Appendix averages over whole turns). Nothing here allocates after
+// construction.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "screwflow/geometry.hpp"
+#include "screwflow/solve.hpp"
+
+namespace screwflow::dem {
+
+enum class Surface { barrel, shaft, leading, trailing };
+const char* to_string(Surface s);
+inline constexpr std::array<Surface, 4> kSurfaces{Surface::barrel, Surface::shaft, Surface::leading,
+                                                  Surface::trailing};
+
+// a = (z + h (theta - Theta)) mod p in [0, p): axial height of point (x, y, z) above the flight
+// mid-surface below it, at screw angle Theta.
+double height_above_flight_m(const Geometry& g, double screw_angle_rad, double x, double y,
+                             double z);
+
+// Which flight a particle centred at (x, y, z) touches when it touches one: the trailing (pushing)
+// flight when the sheet below is the nearer one, the leading flight otherwise.
+Surface flight_side(const Geometry& g, double screw_angle_rad, double x, double y, double z);
+
+struct MeasureOptions {
+  int radial_bins = 10;      // over [r_s, r_b], equal widths (profiles and flight tractions)
+  int azimuthal_bins = 1;    // over [0, 2 pi), lab frame (profiles)
+  int axial_wall_bins = 16;  // over zeta in [0, p] (barrel and shaft tractions)
+  int blocks = 8;            // block averages for standard errors (samples split into equal blocks)
+  double speed_rad_s = 0.0;  // omega, to scale V_a by omega r_b
+};
+
+// One radial bin of the (theta- and z-averaged) fields, time-averaged over the samples.
+struct RadialBin {
+  double r_m = 0;  // bin centre
+  double solid_fraction =
+      0;               // particle volume (counted by centre) / bin volume not occupied by the
+                       // flight (time average: the flight occupies 2 pi t int sqrt(r^2+h^2) dr)
+  double v_r_m_s = 0;  // mass-weighted mean velocities, cylindrical components, lab frame
+  double v_theta_m_s = 0;
+  double v_z_m_s = 0;
+  double pressure_pa =
+      0;  // tr(sigma) / 3, sigma = (1/V) [sum_c r_c (x) f_c + sum_i m_i v'_i (x) v'_i]
+  double sigma_theta_theta_pa = 0;  // the same stress, theta-theta component (compression > 0)
+};
+
+// One bin of a wall traction profile, in the frame of the screw.
+struct WallBin {
+  double coordinate_m = 0;        // bin centre: zeta (barrel, shaft) or r (flights)
+  double pressure_pa = 0;         // sum of normal forces on the wall / (bin area * samples)
+  double pressure_stderr_pa = 0;  // standard error of the pressure from the block averages
+  double shear_pa = 0;            // sum of the shear force along the local slip / (area * samples)
+  long long samples = 0;          // contacts counted in the bin over all samples
+};
+
+struct WallProfile {
+  Surface surface = Surface::barrel;
+  double lo_m = 0, hi_m = 0;  // coordinate range: [0, p] or [r_s, r_b]
+  std::vector<WallBin> bins;
+  double mean_pressure_pa = 0;    // total normal force / (surface area * samples)
+  double mean_shear_pa = 0;       // total shear along the slip / (area * samples)
+  double mobilised_friction = 0;  // mean_shear_pa / mean_pressure_pa (0 without contacts)
+};
+
+struct MeasuredFields {
+  long long samples = 0;
+  double axial_velocity_m_s = 0;            // V_a: mass-weighted mean v_z of all particles
+  double scaled_axial_velocity = 0;         // V_a / (omega r_b)
+  double scaled_axial_velocity_stderr = 0;  // standard error from the block averages
+  double phi_b_deg = 0;         // atan2(v_z, v_theta) of the outermost radial bin, degrees
+  double solid_fraction = 0;    // particle volume / free volume of the conveyor (mean of samples)
+  double mean_pressure_pa = 0;  // volume average of tr(sigma)/3 over the radial bins
+  std::vector<RadialBin> profile;          // radial_bins rows, averaged over theta
+  std::vector<RadialBin> profile_r_theta;  // radial_bins * azimuthal_bins rows, r fastest
+  std::array<WallProfile, 4> walls;        // in the order of kSurfaces
+  // Moments of the binned wall pressures (piecewise constant per bin), in the model's type,
+  // normalised so that the mean barrel pressure Pb0 / p is 1; pbar = int int sigma_theta_theta
+  // dr dzeta over the side face, with the same normalisation.
+  PressureMoments moments;
+  double mean_barrel_pressure_pa = 0;  // the normalisation, Pb0 / p before scaling
+
+  const WallProfile& wall(Surface s) const { return walls[static_cast<int>(s)]; }
+};
+
+class Measurement {
+ public:
+  // Throws std::invalid_argument for a geometry or options that cannot be binned.
+  Measurement(const Geometry& g, const MeasureOptions& o);
+
+  const Geometry& geometry() const { return g_; }
+  const MeasureOptions& options() const { return o_; }
+
+  // Starts a sample at screw angle Theta (rad); block in [0, options().blocks) is the block this
+  // sample belongs to (sample k of n: block = k * blocks / n).
+  void begin_sample(double screw_angle_rad, int block);
+
+  // A particle: centre x (m, lab frame; z is wrapped into [0, p)), velocity v (m/s), radius and
+  // mass. virial_trace and virial_theta_theta are optional per-particle contact virials sum_c (x_i
+  // - x_c).f_c and its theta-theta part (N m, compression > 0), for producers that compute them in
+  // their force loop instead of calling add_pair_contact().
+  void add_particle(const double x[3], const double v[3], double radius_m, double mass_kg,
+                    double virial_trace = 0.0, double virial_theta_theta = 0.0);
+
+  // A particle-particle contact: centres xi and xj (z within p/2 of each other after the periodic
+  // image is taken here), and the contact force on i from j (N). Each particle's bin gets half.
+  void add_pair_contact(const double xi[3], const double xj[3], const double f_on_i[3]);
+
+  // A particle-wall contact: particle centre x, contact point xc on the wall surface, contact force
+  // on the particle f (N), and the slip velocity (velocity of the particle's contact point minus
+  // that of the wall there, m/s). The normal is (x - xc)/|x - xc|. The particle's bin gets the
+  // virial (x - xc).f; the wall bin gets the normal force -f.n and the shear along the slip.
+  void add_wall_contact(Surface s, const double x[3], const double xc[3], const double f[3],
+                        const double slip[3]);
+
+  void end_sample();
+
+  long long samples() const { return samples_; }
+  MeasuredFields result() const;
+
+  // The accumulators as one flat array (for checkpoints); restore() takes what state() gave for the
+  // same geometry and options.
+  std::vector<double> state() const;
+  void restore(const std::vector<double>& s);
+
+ private:
+  int radial_bin(double r) const;
+  int theta_bin(double x, double y) const;
+  int wall_bin(Surface s, double coordinate) const;
+
+  Geometry g_;
+  MeasureOptions o_;
+  double screw_angle_ = 0;
+  int current_block_ = 0;
+  bool in_sample_ = false;
+  long long samples_ = 0;
+  // Per-sample scratch (reset by begin_sample).
+  double sample_mass_ = 0, sample_mass_vz_ = 0, sample_volume_ = 0;
+  // Accumulators: see measure.cpp for the layout.
+  std::vector<double> field_;              // per (r, theta) bin
+  std::vector<double> wall_;               // per wall bin (all surfaces)
+  std::vector<double> wall_block_;         // per wall bin and block: normal force sums
+  std::vector<double> block_;              // per block: sample count, sum of V_a
+  double volume_sum_ = 0;                  // sum over samples of particle volume
+  std::vector<double> wall_lo_, wall_hi_;  // per surface
+  std::vector<int> wall_offset_;           // per surface: first bin index
+};
+
+}  // namespace screwflow::dem

@@ -1,0 +1,83 @@
+#pragma once
+// The three result files of a DEM run, whoever produced it (screwflow dem, or an importer of
+// LIGGGHTS dumps), and readers for them.
+//
+//   summary.json  one object: the keys of DemSummary (below), "moments" {pb0, pb1, ps0, ps1, plw0,
+//                 plw1, plw2, ptw0, ptw1, ptw2, pbar} normalised so that the mean barrel pressure
+//                 is 1, "friction" {barrel, shaft, flight}, "mobilised_friction" {barrel, shaft,
+//                 leading, trailing}.
+//   profiles.csv  r_m,solid_fraction,v_z_m_s,v_theta_m_s,pressure_pa   (one row per radial bin)
+//   walls.csv     surface,coordinate_m,pressure_pa,pressure_stderr_pa,shear_pa,samples
+//                 surface in {barrel, shaft, leading, trailing}; coordinate_m is zeta (axial depth
+//                 below the leading flight, 0 ... p, screw frame) on barrel and shaft, r on the
+//                 flights.
+// Every file is written atomically.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "screwflow/case.hpp"
+#include "screwflow/dem/measure.hpp"
+#include "screwflow/solve.hpp"
+
+namespace screwflow::dem {
+
+struct MobilisedFriction {
+  double barrel = 0, shaft = 0, leading = 0, trailing = 0;
+};
+
+struct DemSummary {
+  std::string name;
+  std::string producer = "screwflow-dem";  // or e.g. "liggghts"
+  std::string status = "completed";        // completed, interrupted, failed
+  std::string message;
+  double pitch_ratio = 0;  // p / D_b
+  Friction friction;       // wall friction of the case (barrel, shaft, flight)
+  double particle_friction = 0;
+  bool gravity = false;
+  double speed_rad_s = 0;
+  unsigned long long seed = 0;
+  long long particles = 0;
+  long long steps = 0;  // all phases
+  double time_step_s = 0;
+  double scaled_axial_velocity = 0;
+  double scaled_axial_velocity_stderr = 0;
+  double predicted_frictionless_scaled_axial_velocity = 0;  // pi x / (x^2 + pi^2), x = p / D_b
+  double phi_b_deg = 0;
+  double solid_fraction = 0;
+  PressureMoments moments;  // normalised: mean barrel pressure = 1
+  double mean_barrel_pressure_pa = 0;
+  double mean_pressure_pa = 0;
+  MobilisedFriction mobilised_friction;
+  long long samples = 0;
+  double particle_steps_per_second = 0;
+  int threads = 1;
+  double wall_seconds = 0;
+};
+
+// Fills the measured parts of a summary (V_a, phi_b, moments, mobilised friction, ...) from fields.
+void fill_summary(DemSummary& s, const MeasuredFields& f);
+
+// Fills the case parts of a summary (name, pitch ratio, friction, gravity, speed, seed).
+void fill_summary(DemSummary& s, const CaseSpec& c);
+
+// Writes dir/summary.json, dir/profiles.csv and dir/walls.csv (creating dir). Throws
+// std::runtime_error naming the path when a file cannot be written.
+void write_dem_files(const std::string& dir, const DemSummary& s, const MeasuredFields& f);
+
+// Readers. Throw std::runtime_error naming the file and the problem (missing, malformed, key
+// missing).
+DemSummary read_dem_summary(const std::string& dir);  // dir/summary.json
+
+struct WallRow {
+  Surface surface = Surface::barrel;
+  WallBin bin;
+};
+std::vector<WallRow> read_dem_walls(const std::string& dir);       // dir/walls.csv, in file order
+std::vector<RadialBin> read_dem_profiles(const std::string& dir);  // dir/profiles.csv
+
+// Surface from its name in walls.csv; throws std::invalid_argument for another name.
+Surface surface_from_string(const std::string& name);
+
+}  // namespace screwflow::dem

@@ -1,0 +1,73 @@
+#pragma once
+// The linear spring-dashpot-slider contact (Gupta and Nott, Appendix), with the definitions of
+// LIGGGHTS' `model hooke/stiffness absolute_damping on` and `tangential history`:
+//
+//   normal:     F_n = (k_n delta - gamma_n v_n) n                 (delta > 0 the overlap; n from
+//   the
+//                                                                  other body to this one; v_n =
+//                                                                  v.n)
+//   tangential: xi  <- xi - (xi.n) n + v_t dt                     (the history: elastic tangential
+//                                                                  displacement, kept in the
+//                                                                  tangent plane of the current
+//                                                                  contact)
+//               F_t = -k_t xi - gamma_t v_t                       while k_t |xi| <= mu |F_n|,
+//               otherwise sliding: xi <- xi mu |F_n| / (k_t |xi|), F_t = -k_t xi (no dashpot).
+// v is the velocity of this body's contact point relative to the other's, v_t = v - v_n n.
+// gamma_n and gamma_t are absolute (N s/m), the same for every pair and for walls. The normal force
+// may turn attractive at the end of a contact (LIGGGHTS' limitForce off); the closed forms of the
+// restitution coefficient e = exp(-gamma t_c / (2 m_eff)) assume exactly that.
+
+#include <cmath>
+
+namespace screwflow::dem {
+
+struct ContactLaw {
+  double kn = 0;  // N/m
+  double kt = 0;  // N/m
+  double gn = 0;  // N s/m
+  double gt = 0;  // N s/m
+  double mu = 0;  // Coulomb coefficient
+};
+
+// Contact force on this body (f, N) for overlap delta (m, > 0), unit normal n (pointing towards
+// this body), relative contact-point velocity v (m/s) and time step dt; updates the history xi (m).
+// Returns the normal force component F_n (N, > 0 repulsive).
+inline double contact_force(const ContactLaw& law, double delta, const double n[3],
+                            const double v[3], double dt, double xi[3], double f[3]) {
+  const double vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
+  const double fn = law.kn * delta - law.gn * vn;
+  const double vt0 = v[0] - vn * n[0], vt1 = v[1] - vn * n[1], vt2 = v[2] - vn * n[2];
+  if (law.mu <= 0 || law.kt <= 0) {
+    xi[0] = xi[1] = xi[2] = 0;
+    f[0] = fn * n[0];
+    f[1] = fn * n[1];
+    f[2] = fn * n[2];
+    return fn;
+  }
+  const double xn = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2];
+  xi[0] += vt0 * dt - xn * n[0];
+  xi[1] += vt1 * dt - xn * n[1];
+  xi[2] += vt2 * dt - xn * n[2];
+  const double spring2 = law.kt * law.kt * (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+  const double limit = law.mu * std::fabs(fn);
+  double ft0, ft1, ft2;
+  if (spring2 > limit * limit) {
+    const double ratio = limit / std::sqrt(spring2);
+    xi[0] *= ratio;
+    xi[1] *= ratio;
+    xi[2] *= ratio;
+    ft0 = -law.kt * xi[0];
+    ft1 = -law.kt * xi[1];
+    ft2 = -law.kt * xi[2];
+  } else {
+    ft0 = -law.kt * xi[0] - law.gt * vt0;
+    ft1 = -law.kt * xi[1] - law.gt * vt1;
+    ft2 = -law.kt * xi[2] - law.gt * vt2;
+  }
+  f[0] = fn * n[0] + ft0;
+  f[1] = fn * n[1] + ft1;
+  f[2] = fn * n[2] + ft2;
+  return fn;
+}
+
+}  // namespace screwflow::dem

@@ -1,0 +1,427 @@
+// Binning of particle and contact data into fields and wall tractions (see measure.hpp).
+
+#include "screwflow/dem/measure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "dem/helix_area.hpp"
+
+namespace screwflow::dem {
+
+namespace {
+
+// Per (r, theta) bin accumulators.
+enum Field : int {
+  kCount,
+  kVolume,
+  kMass,
+  kMvr,
+  kMvt,
+  kMvz,
+  kMvr2,
+  kMvt2,
+  kMvz2,
+  kVirTrace,
+  kVirTT,
+  kFieldCount
+};
+// Per wall bin accumulators.
+enum WallField : int { kContacts, kNormal, kShear, kWallCount };
+// Per block accumulators.
+enum BlockField : int { kBlockSamples, kBlockVa, kBlockCount };
+
+double wrap(double v, double period) {
+  double w = std::fmod(v, period);
+  if (w < 0) w += period;
+  if (w >= period) w -= period;
+  return w;
+}
+
+double stderr_of(const std::vector<double>& values) {
+  const auto n = static_cast<double>(values.size());
+  if (values.size() < 2) return 0.0;
+  double mean = 0;
+  for (double v : values) mean += v;
+  mean /= n;
+  double ss = 0;
+  for (double v : values) ss += (v - mean) * (v - mean);
+  return std::sqrt(ss / (n * (n - 1.0)));
+}
+
+}  // namespace
+
+const char* to_string(Surface s) {
+  switch (s) {
+    case Surface::barrel:
+      return "barrel";
+    case Surface::shaft:
+      return "shaft";
+    case Surface::leading:
+      return "leading";
+    case Surface::trailing:
+      return "trailing";
+  }
+  return "?";
+}
+
+double height_above_flight_m(const Geometry& g, double screw_angle_rad, double x, double y,
+                             double z) {
+  const double theta = std::atan2(y, x);
+  return wrap(z + g.lead_m() * (theta - screw_angle_rad), g.pitch_m);
+}
+
+Surface flight_side(const Geometry& g, double screw_angle_rad, double x, double y, double z) {
+  const double a = height_above_flight_m(g, screw_angle_rad, x, y, z);
+  return a < 0.5 * g.pitch_m ? Surface::trailing : Surface::leading;
+}
+
+Measurement::Measurement(const Geometry& g, const MeasureOptions& o) : g_(g), o_(o) {
+  if (!(g.pitch_m > 0) || !(g.barrel_radius_m > g.shaft_radius_m) || !(g.shaft_radius_m >= 0))
+    throw std::invalid_argument(
+        "Measurement: needs pitch > 0 and barrel radius > shaft radius >= 0");
+  if (o.radial_bins < 1 || o.azimuthal_bins < 1 || o.axial_wall_bins < 1 || o.blocks < 1)
+    throw std::invalid_argument("Measurement: bin and block counts must be >= 1");
+  field_.assign(static_cast<std::size_t>(o.radial_bins) * o.azimuthal_bins * kFieldCount, 0.0);
+  wall_offset_.resize(5);
+  wall_lo_.resize(4);
+  wall_hi_.resize(4);
+  int offset = 0;
+  for (Surface s : kSurfaces) {
+    const int k = static_cast<int>(s);
+    const bool axial = s == Surface::barrel || s == Surface::shaft;
+    wall_offset_[k] = offset;
+    wall_lo_[k] = axial ? 0.0 : g.shaft_radius_m;
+    wall_hi_[k] = axial ? g.pitch_m : g.barrel_radius_m;
+    offset += axial ? o.axial_wall_bins : o.radial_bins;
+  }
+  wall_offset_[4] = offset;
+  wall_.assign(static_cast<std::size_t>(offset) * kWallCount, 0.0);
+  wall_block_.assign(static_cast<std::size_t>(offset) * o.blocks, 0.0);
+  block_.assign(static_cast<std::size_t>(o.blocks) * kBlockCount, 0.0);
+}
+
+int Measurement::radial_bin(double r) const {
+  const double u = (r - g_.shaft_radius_m) / (g_.barrel_radius_m - g_.shaft_radius_m);
+  const int b = static_cast<int>(std::floor(u * o_.radial_bins));
+  return std::clamp(b, 0, o_.radial_bins - 1);
+}
+
+int Measurement::theta_bin(double x, double y) const {
+  if (o_.azimuthal_bins == 1) return 0;
+  const double t = wrap(std::atan2(y, x), 2.0 * kPi);
+  const int b = static_cast<int>(std::floor(t / (2.0 * kPi) * o_.azimuthal_bins));
+  return std::clamp(b, 0, o_.azimuthal_bins - 1);
+}
+
+int Measurement::wall_bin(Surface s, double coordinate) const {
+  const int k = static_cast<int>(s);
+  const int n = wall_offset_[k + 1] - wall_offset_[k];
+  const double u = (coordinate - wall_lo_[k]) / (wall_hi_[k] - wall_lo_[k]);
+  return wall_offset_[k] + std::clamp(static_cast<int>(std::floor(u * n)), 0, n - 1);
+}
+
+void Measurement::begin_sample(double screw_angle_rad, int block) {
+  if (in_sample_) throw std::logic_error("Measurement::begin_sample: previous sample not ended");
+  if (block < 0 || block >= o_.blocks)
+    throw std::invalid_argument("Measurement::begin_sample: block out of range");
+  screw_angle_ = screw_angle_rad;
+  current_block_ = block;
+  in_sample_ = true;
+  sample_mass_ = sample_mass_vz_ = sample_volume_ = 0;
+}
+
+void Measurement::add_particle(const double x[3], const double v[3], double radius_m,
+                               double mass_kg, double virial_trace, double virial_theta_theta) {
+  const double r = std::hypot(x[0], x[1]);
+  const double cr = r > 0 ? x[0] / r : 1.0, sr = r > 0 ? x[1] / r : 0.0;
+  const double vr = v[0] * cr + v[1] * sr;
+  const double vt = -v[0] * sr + v[1] * cr;
+  const double vol = 4.0 / 3.0 * kPi * radius_m * radius_m * radius_m;
+  double* f =
+      &field_[static_cast<std::size_t>(theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(r)) *
+              kFieldCount];
+  f[kCount] += 1;
+  f[kVolume] += vol;
+  f[kMass] += mass_kg;
+  f[kMvr] += mass_kg * vr;
+  f[kMvt] += mass_kg * vt;
+  f[kMvz] += mass_kg * v[2];
+  f[kMvr2] += mass_kg * vr * vr;
+  f[kMvt2] += mass_kg * vt * vt;
+  f[kMvz2] += mass_kg * v[2] * v[2];
+  f[kVirTrace] += virial_trace;
+  f[kVirTT] += virial_theta_theta;
+  sample_mass_ += mass_kg;
+  sample_mass_vz_ += mass_kg * v[2];
+  sample_volume_ += vol;
+}
+
+void Measurement::add_pair_contact(const double xi[3], const double xj[3], const double f_on_i[3]) {
+  double d[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+  const double p = g_.pitch_m;
+  d[2] -= p * std::round(d[2] / p);
+  const double trace = d[0] * f_on_i[0] + d[1] * f_on_i[1] + d[2] * f_on_i[2];
+  for (const double* x : {xi, xj}) {
+    const double r = std::hypot(x[0], x[1]);
+    const double et[2] = {r > 0 ? -x[1] / r : 0.0, r > 0 ? x[0] / r : 1.0};
+    const double tt = (d[0] * et[0] + d[1] * et[1]) * (f_on_i[0] * et[0] + f_on_i[1] * et[1]);
+    double* f =
+        &field_[static_cast<std::size_t>(theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(r)) *
+                kFieldCount];
+    f[kVirTrace] += 0.5 * trace;
+    f[kVirTT] += 0.5 * tt;
+  }
+}
+
+void Measurement::add_wall_contact(Surface s, const double x[3], const double xc[3],
+                                   const double f[3], const double slip[3]) {
+  double n[3] = {x[0] - xc[0], x[1] - xc[1], x[2] - xc[2]};
+  n[2] -= g_.pitch_m * std::round(n[2] / g_.pitch_m);
+  const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(len > 0)) return;
+  for (double& c : n) c /= len;
+  const double fn = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
+  const double sn = slip[0] * n[0] + slip[1] * n[1] + slip[2] * n[2];
+  double u[3] = {slip[0] - sn * n[0], slip[1] - sn * n[1], slip[2] - sn * n[2]};
+  const double umag = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  double shear = 0;
+  if (umag > 0) {
+    // The tangential force on the particle opposes the slip; the wall gets the opposite.
+    shear =
+        -((f[0] - fn * n[0]) * u[0] + (f[1] - fn * n[1]) * u[1] + (f[2] - fn * n[2]) * u[2]) / umag;
+  }
+  // Particle bin: the contact virial (x - xc).f = len * fn.
+  {
+    const double r = std::hypot(x[0], x[1]);
+    const double et[2] = {r > 0 ? -x[1] / r : 0.0, r > 0 ? x[0] / r : 1.0};
+    const double tt = len * (n[0] * et[0] + n[1] * et[1]) * (f[0] * et[0] + f[1] * et[1]);
+    double* fb =
+        &field_[static_cast<std::size_t>(theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(r)) *
+                kFieldCount];
+    fb[kVirTrace] += len * fn;
+    fb[kVirTT] += tt;
+  }
+  double coordinate;
+  if (s == Surface::barrel || s == Surface::shaft) {
+    coordinate = g_.pitch_m - height_above_flight_m(g_, screw_angle_, xc[0], xc[1], xc[2]);
+  } else {
+    coordinate = std::hypot(xc[0], xc[1]);
+  }
+  const int b = wall_bin(s, coordinate);
+  double* w = &wall_[static_cast<std::size_t>(b) * kWallCount];
+  w[kContacts] += 1;
+  w[kNormal] += fn;
+  w[kShear] += shear;
+  wall_block_[static_cast<std::size_t>(b) * o_.blocks + current_block_] += fn;
+}
+
+void Measurement::end_sample() {
+  if (!in_sample_) throw std::logic_error("Measurement::end_sample without begin_sample");
+  in_sample_ = false;
+  ++samples_;
+  volume_sum_ += sample_volume_;
+  double* bl = &block_[static_cast<std::size_t>(current_block_) * kBlockCount];
+  bl[kBlockSamples] += 1;
+  if (sample_mass_ > 0) bl[kBlockVa] += sample_mass_vz_ / sample_mass_;
+}
+
+std::vector<double> Measurement::state() const {
+  std::vector<double> s;
+  s.reserve(field_.size() + wall_.size() + wall_block_.size() + block_.size() + 2);
+  s.push_back(static_cast<double>(samples_));
+  s.push_back(volume_sum_);
+  for (const auto* v : {&field_, &wall_, &wall_block_, &block_})
+    s.insert(s.end(), v->begin(), v->end());
+  return s;
+}
+
+void Measurement::restore(const std::vector<double>& s) {
+  const std::size_t n = 2 + field_.size() + wall_.size() + wall_block_.size() + block_.size();
+  if (s.size() != n) throw std::invalid_argument("Measurement::restore: state of another layout");
+  samples_ = static_cast<long long>(s[0]);
+  volume_sum_ = s[1];
+  auto it = s.begin() + 2;
+  for (auto* v : {&field_, &wall_, &wall_block_, &block_}) {
+    std::copy(it, it + static_cast<std::ptrdiff_t>(v->size()), v->begin());
+    it += static_cast<std::ptrdiff_t>(v->size());
+  }
+  in_sample_ = false;
+}
+
+MeasuredFields Measurement::result() const {
+  MeasuredFields out;
+  out.samples = samples_;
+  const double ns = samples_ > 0 ? static_cast<double>(samples_) : 1.0;
+  const double rs = g_.shaft_radius_m, rb = g_.barrel_radius_m, p = g_.pitch_m;
+  const double h = g_.lead_m();
+  const double t = g_.flight_thickness_m;
+  const double r_tip = std::max(rs, rb - g_.clearance_m);
+  const int nr = o_.radial_bins, nt = o_.azimuthal_bins;
+  const double dr = (rb - rs) / nr;
+  const double dtheta = 2.0 * kPi / nt;
+
+  // Free (flight-excluded) volume of a bin [r1, r2] x dtheta x p, time-averaged.
+  auto free_volume = [&](double r1, double r2, double dth) {
+    const double flight =
+        dth * t *
+        (helix_arc_integral(std::min(r2, r_tip), h) - helix_arc_integral(std::min(r1, r_tip), h));
+    return std::max(0.0, 0.5 * dth * (r2 * r2 - r1 * r1) * p - std::max(0.0, flight));
+  };
+
+  auto bin_fields = [&](const double* f, double vol, double r_c) {
+    RadialBin b;
+    b.r_m = r_c;
+    const double m = f[kMass];
+    if (vol > 0) b.solid_fraction = f[kVolume] / (vol * ns);
+    if (m > 0) {
+      b.v_r_m_s = f[kMvr] / m;
+      b.v_theta_m_s = f[kMvt] / m;
+      b.v_z_m_s = f[kMvz] / m;
+      const double kin_rr = f[kMvr2] - f[kMvr] * f[kMvr] / m;
+      const double kin_tt = f[kMvt2] - f[kMvt] * f[kMvt] / m;
+      const double kin_zz = f[kMvz2] - f[kMvz] * f[kMvz] / m;
+      if (vol > 0) {
+        b.pressure_pa = (f[kVirTrace] + kin_rr + kin_tt + kin_zz) / (3.0 * vol * ns);
+        b.sigma_theta_theta_pa = (f[kVirTT] + kin_tt) / (vol * ns);
+      }
+    } else if (vol > 0) {
+      b.pressure_pa = f[kVirTrace] / (3.0 * vol * ns);
+      b.sigma_theta_theta_pa = f[kVirTT] / (vol * ns);
+    }
+    return b;
+  };
+
+  double total_free = 0, pressure_volume = 0;
+  out.profile.resize(nr);
+  out.profile_r_theta.resize(static_cast<std::size_t>(nr) * nt);
+  for (int ir = 0; ir < nr; ++ir) {
+    const double r1 = rs + ir * dr, r2 = rs + (ir + 1) * dr;
+    const double rc = 0.5 * (r1 + r2);
+    double sum[kFieldCount] = {};
+    for (int it = 0; it < nt; ++it) {
+      const double* f = &field_[static_cast<std::size_t>(it * nr + ir) * kFieldCount];
+      for (int k = 0; k < kFieldCount; ++k) sum[k] += f[k];
+      out.profile_r_theta[static_cast<std::size_t>(it * nr + ir)] =
+          bin_fields(f, free_volume(r1, r2, dtheta), rc);
+    }
+    const double vol = free_volume(r1, r2, 2.0 * kPi);
+    out.profile[ir] = bin_fields(sum, vol, rc);
+    total_free += vol;
+    pressure_volume += out.profile[ir].pressure_pa * vol;
+  }
+  if (total_free > 0) {
+    out.solid_fraction = volume_sum_ / (total_free * ns);
+    out.mean_pressure_pa = pressure_volume / total_free;
+  }
+  {
+    const double* f = &field_[static_cast<std::size_t>(nr - 1) * kFieldCount];
+    double mvt = 0, mvz = 0;
+    for (int it = 0; it < nt; ++it) {
+      mvt += f[static_cast<std::size_t>(it * nr) * kFieldCount + kMvt];
+      mvz += f[static_cast<std::size_t>(it * nr) * kFieldCount + kMvz];
+    }
+    out.phi_b_deg = (mvt != 0 || mvz != 0) ? std::atan2(mvz, mvt) * 180.0 / kPi : 0.0;
+  }
+
+  // V_a and its standard error from block means.
+  const double scale = o_.speed_rad_s > 0 ? 1.0 / (o_.speed_rad_s * rb) : 0.0;
+  {
+    double va_sum = 0, n_sum = 0;
+    std::vector<double> block_means;
+    for (int b = 0; b < o_.blocks; ++b) {
+      const double* bl = &block_[static_cast<std::size_t>(b) * kBlockCount];
+      if (bl[kBlockSamples] > 0) block_means.push_back(bl[kBlockVa] / bl[kBlockSamples] * scale);
+      va_sum += bl[kBlockVa];
+      n_sum += bl[kBlockSamples];
+    }
+    if (n_sum > 0) out.axial_velocity_m_s = va_sum / n_sum;
+    out.scaled_axial_velocity = out.axial_velocity_m_s * scale;
+    out.scaled_axial_velocity_stderr = stderr_of(block_means);
+  }
+
+  // Block sample counts, for the per-bin pressure standard errors.
+  std::vector<double> block_samples(static_cast<std::size_t>(o_.blocks));
+  for (int b = 0; b < o_.blocks; ++b)
+    block_samples[b] = block_[static_cast<std::size_t>(b) * kBlockCount + kBlockSamples];
+
+  for (Surface s : kSurfaces) {
+    const int k = static_cast<int>(s);
+    WallProfile& wp = out.walls[k];
+    wp.surface = s;
+    wp.lo_m = wall_lo_[k];
+    wp.hi_m = wall_hi_[k];
+    const int n = wall_offset_[k + 1] - wall_offset_[k];
+    const double width = (wp.hi_m - wp.lo_m) / n;
+    const bool axial = s == Surface::barrel || s == Surface::shaft;
+    double normal_total = 0, shear_total = 0, area_total = 0;
+    wp.bins.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const double c1 = wp.lo_m + i * width, c2 = wp.lo_m + (i + 1) * width;
+      const double area = axial
+                              ? 2.0 * kPi * (s == Surface::barrel ? rb : rs) * width
+                              : 2.0 * kPi * (helix_arc_integral(c2, h) - helix_arc_integral(c1, h));
+      const double* w = &wall_[static_cast<std::size_t>(wall_offset_[k] + i) * kWallCount];
+      WallBin& b = wp.bins[i];
+      b.coordinate_m = 0.5 * (c1 + c2);
+      b.samples = static_cast<long long>(w[kContacts]);
+      if (area > 0) {
+        b.pressure_pa = w[kNormal] / (area * ns);
+        b.shear_pa = w[kShear] / (area * ns);
+        std::vector<double> per_block;
+        for (int bl = 0; bl < o_.blocks; ++bl) {
+          if (block_samples[bl] > 0)
+            per_block.push_back(
+                wall_block_[static_cast<std::size_t>(wall_offset_[k] + i) * o_.blocks + bl] /
+                (area * block_samples[bl]));
+        }
+        b.pressure_stderr_pa = stderr_of(per_block);
+      }
+      normal_total += w[kNormal];
+      shear_total += w[kShear];
+      area_total += area;
+    }
+    if (area_total > 0) {
+      wp.mean_pressure_pa = normal_total / (area_total * ns);
+      wp.mean_shear_pa = shear_total / (area_total * ns);
+    }
+    wp.mobilised_friction = normal_total > 0 ? shear_total / normal_total : 0.0;
+  }
+
+  // Moments of the piecewise-constant profiles (../shared/PHYSICS.md "Notation").
+  PressureMoments m;
+  auto axial_moments = [&](const WallProfile& wp, double& m0, double& m1) {
+    const double w = (wp.hi_m - wp.lo_m) / static_cast<double>(wp.bins.size());
+    for (std::size_t i = 0; i < wp.bins.size(); ++i) {
+      const double a = wp.lo_m + static_cast<double>(i) * w, b = a + w;
+      m0 += wp.bins[i].pressure_pa * (b - a);
+      m1 += wp.bins[i].pressure_pa * 0.5 * (b * b - a * a);
+    }
+  };
+  auto radial_moments = [&](const WallProfile& wp, double& m0, double& m1, double& m2) {
+    const double w = (wp.hi_m - wp.lo_m) / static_cast<double>(wp.bins.size());
+    for (std::size_t i = 0; i < wp.bins.size(); ++i) {
+      const double a = wp.lo_m + static_cast<double>(i) * w, b = a + w;
+      m0 += wp.bins[i].pressure_pa * (b - a);
+      m1 += wp.bins[i].pressure_pa * 0.5 * (b * b - a * a);
+      m2 += wp.bins[i].pressure_pa * (b * b * b - a * a * a) / 3.0;
+    }
+  };
+  axial_moments(out.wall(Surface::barrel), m.pb0, m.pb1);
+  axial_moments(out.wall(Surface::shaft), m.ps0, m.ps1);
+  radial_moments(out.wall(Surface::leading), m.plw0, m.plw1, m.plw2);
+  radial_moments(out.wall(Surface::trailing), m.ptw0, m.ptw1, m.ptw2);
+  for (const RadialBin& b : out.profile) m.pbar += b.sigma_theta_theta_pa * dr * p;
+  out.mean_barrel_pressure_pa = m.pb0 / p;
+  if (out.mean_barrel_pressure_pa > 0) {
+    const double q = 1.0 / out.mean_barrel_pressure_pa;
+    for (double* v : {&m.pb0, &m.pb1, &m.ps0, &m.ps1, &m.plw0, &m.plw1, &m.plw2, &m.ptw0, &m.ptw1,
+                      &m.ptw2, &m.pbar})
+      *v *= q;
+  }
+  out.moments = m;
+  return out;
+}
+
+}  // namespace screwflow::dem

@@ -1,0 +1,273 @@
+// summary.json, profiles.csv and walls.csv: writers and readers (see output.hpp).
+
+#include "screwflow/dem/output.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "screwflow/atomic_file.hpp"
+
+namespace screwflow::dem {
+
+namespace {
+
+using nlohmann::json;
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "nan";
+  return fmt::format("{}", v);
+}
+
+double finite_or_zero(double v) {
+  return std::isfinite(v) ? v : 0.0;
+}
+
+json moments_json(const PressureMoments& m) {
+  return json{{"pb0", m.pb0},   {"pb1", m.pb1},   {"ps0", m.ps0},   {"ps1", m.ps1},
+              {"plw0", m.plw0}, {"plw1", m.plw1}, {"plw2", m.plw2}, {"ptw0", m.ptw0},
+              {"ptw1", m.ptw1}, {"ptw2", m.ptw2}, {"pbar", m.pbar}};
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::vector<std::string>> read_csv(const std::string& path, const std::string& header) {
+  std::istringstream in(read_text(path));
+  std::string line;
+  if (!std::getline(in, line) || line != header)
+    throw std::runtime_error(path + ": header must be '" + header + "'");
+  std::vector<std::vector<std::string>> rows;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    rows.push_back(std::move(cells));
+    (void)lineno;
+  }
+  return rows;
+}
+
+double to_double(const std::string& path, int row, const std::string& s) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used != s.size()) throw std::invalid_argument(s);
+    return v;
+  } catch (const std::exception&) {
+    throw std::runtime_error(path + ": row " + std::to_string(row + 2) + ": '" + s +
+                             "' is not a number");
+  }
+}
+
+}  // namespace
+
+Surface surface_from_string(const std::string& name) {
+  for (Surface s : kSurfaces)
+    if (name == to_string(s)) return s;
+  throw std::invalid_argument("unknown surface '" + name + "' (barrel, shaft, leading, trailing)");
+}
+
+void fill_summary(DemSummary& s, const MeasuredFields& f) {
+  s.scaled_axial_velocity = f.scaled_axial_velocity;
+  s.scaled_axial_velocity_stderr = f.scaled_axial_velocity_stderr;
+  s.phi_b_deg = f.phi_b_deg;
+  s.solid_fraction = f.solid_fraction;
+  s.moments = f.moments;
+  s.mean_barrel_pressure_pa = f.mean_barrel_pressure_pa;
+  s.mean_pressure_pa = f.mean_pressure_pa;
+  s.mobilised_friction.barrel = f.wall(Surface::barrel).mobilised_friction;
+  s.mobilised_friction.shaft = f.wall(Surface::shaft).mobilised_friction;
+  s.mobilised_friction.leading = f.wall(Surface::leading).mobilised_friction;
+  s.mobilised_friction.trailing = f.wall(Surface::trailing).mobilised_friction;
+  s.samples = f.samples;
+}
+
+void fill_summary(DemSummary& s, const CaseSpec& c) {
+  s.name = c.name;
+  s.pitch_ratio = c.geometry.pitch_ratio();
+  s.friction = c.friction;
+  s.particle_friction = c.dem.particle_friction;
+  s.gravity = c.dem.gravity;
+  s.speed_rad_s = c.operation.speed_rad_s;
+  s.seed = c.dem.seed;
+  const double x = s.pitch_ratio;
+  s.predicted_frictionless_scaled_axial_velocity = kPi * x / (x * x + kPi * kPi);
+}
+
+void write_dem_files(const std::string& dir, const DemSummary& s, const MeasuredFields& f) {
+  ensure_writable_directory(dir);
+  json j;
+  j["name"] = s.name;
+  j["producer"] = s.producer;
+  j["status"] = s.status;
+  j["message"] = s.message;
+  j["pitch_ratio"] = s.pitch_ratio;
+  j["friction"] = {
+      {"barrel", s.friction.barrel}, {"shaft", s.friction.shaft}, {"flight", s.friction.flight}};
+  j["particle_friction"] = s.particle_friction;
+  j["gravity"] = s.gravity;
+  j["speed_rad_s"] = s.speed_rad_s;
+  j["seed"] = s.seed;
+  j["particles"] = s.particles;
+  j["steps"] = s.steps;
+  j["time_step_s"] = s.time_step_s;
+  j["scaled_axial_velocity"] = finite_or_zero(s.scaled_axial_velocity);
+  j["scaled_axial_velocity_stderr"] = finite_or_zero(s.scaled_axial_velocity_stderr);
+  j["predicted_frictionless_scaled_axial_velocity"] =
+      s.predicted_frictionless_scaled_axial_velocity;
+  j["phi_b_deg"] = finite_or_zero(s.phi_b_deg);
+  j["solid_fraction"] = finite_or_zero(s.solid_fraction);
+  j["moments"] = moments_json(s.moments);
+  j["mean_barrel_pressure_pa"] = finite_or_zero(s.mean_barrel_pressure_pa);
+  j["mean_pressure_pa"] = finite_or_zero(s.mean_pressure_pa);
+  j["mobilised_friction"] = {{"barrel", s.mobilised_friction.barrel},
+                             {"shaft", s.mobilised_friction.shaft},
+                             {"leading", s.mobilised_friction.leading},
+                             {"trailing", s.mobilised_friction.trailing}};
+  j["samples"] = s.samples;
+  j["particle_steps_per_second"] = s.particle_steps_per_second;
+  j["threads"] = s.threads;
+  j["wall_seconds"] = s.wall_seconds;
+
+  std::string profiles = "r_m,solid_fraction,v_z_m_s,v_theta_m_s,pressure_pa\n";
+  for (const RadialBin& b : f.profile)
+    profiles += fmt::format("{},{},{},{},{}\n", num(b.r_m), num(b.solid_fraction), num(b.v_z_m_s),
+                            num(b.v_theta_m_s), num(b.pressure_pa));
+  std::string walls = "surface,coordinate_m,pressure_pa,pressure_stderr_pa,shear_pa,samples\n";
+  for (const WallProfile& w : f.walls)
+    for (const WallBin& b : w.bins)
+      walls +=
+          fmt::format("{},{},{},{},{},{}\n", to_string(w.surface), num(b.coordinate_m),
+                      num(b.pressure_pa), num(b.pressure_stderr_pa), num(b.shear_pa), b.samples);
+  write_file_atomic(dir + "/profiles.csv", profiles);
+  write_file_atomic(dir + "/walls.csv", walls);
+  write_file_atomic(dir + "/summary.json", j.dump(2) + "\n");
+}
+
+DemSummary read_dem_summary(const std::string& dir) {
+  const std::string path = dir + "/summary.json";
+  json j;
+  try {
+    j = json::parse(read_text(path));
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+  }
+  auto get = [&](const json& o, const char* key) -> const json& {
+    if (!o.is_object() || !o.contains(key))
+      throw std::runtime_error(path + ": key '" + key + "' is missing");
+    return o.at(key);
+  };
+  auto number = [&](const json& o, const char* key) {
+    const json& v = get(o, key);
+    if (!v.is_number()) throw std::runtime_error(path + ": '" + key + "' must be a number");
+    return v.get<double>();
+  };
+  DemSummary s;
+  try {
+    s.name = j.value("name", "");
+    s.producer = j.value("producer", "");
+    s.status = j.value("status", "completed");
+    s.message = j.value("message", "");
+    s.pitch_ratio = number(j, "pitch_ratio");
+    const json& fr = get(j, "friction");
+    s.friction.barrel = number(fr, "barrel");
+    s.friction.shaft = number(fr, "shaft");
+    s.friction.flight = number(fr, "flight");
+    s.particle_friction = j.value("particle_friction", 0.0);
+    s.gravity = j.value("gravity", false);
+    s.speed_rad_s = number(j, "speed_rad_s");
+    s.seed = j.value("seed", 0ull);
+    s.particles = static_cast<long long>(number(j, "particles"));
+    s.steps = static_cast<long long>(number(j, "steps"));
+    s.time_step_s = number(j, "time_step_s");
+    s.scaled_axial_velocity = number(j, "scaled_axial_velocity");
+    s.scaled_axial_velocity_stderr = number(j, "scaled_axial_velocity_stderr");
+    s.predicted_frictionless_scaled_axial_velocity =
+        j.value("predicted_frictionless_scaled_axial_velocity", 0.0);
+    s.phi_b_deg = number(j, "phi_b_deg");
+    s.solid_fraction = number(j, "solid_fraction");
+    const json& m = get(j, "moments");
+    PressureMoments& pm = s.moments;
+    pm.pb0 = number(m, "pb0"), pm.pb1 = number(m, "pb1");
+    pm.ps0 = number(m, "ps0"), pm.ps1 = number(m, "ps1");
+    pm.plw0 = number(m, "plw0"), pm.plw1 = number(m, "plw1"), pm.plw2 = number(m, "plw2");
+    pm.ptw0 = number(m, "ptw0"), pm.ptw1 = number(m, "ptw1"), pm.ptw2 = number(m, "ptw2");
+    pm.pbar = number(m, "pbar");
+    s.mean_barrel_pressure_pa = number(j, "mean_barrel_pressure_pa");
+    s.mean_pressure_pa = j.value("mean_pressure_pa", 0.0);
+    const json& mf = get(j, "mobilised_friction");
+    s.mobilised_friction.barrel = number(mf, "barrel");
+    s.mobilised_friction.shaft = number(mf, "shaft");
+    s.mobilised_friction.leading = number(mf, "leading");
+    s.mobilised_friction.trailing = number(mf, "trailing");
+    s.samples = j.value("samples", 0ll);
+    s.particle_steps_per_second = number(j, "particle_steps_per_second");
+    s.threads = static_cast<int>(number(j, "threads"));
+    s.wall_seconds = j.value("wall_seconds", 0.0);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  return s;
+}
+
+std::vector<WallRow> read_dem_walls(const std::string& dir) {
+  const std::string path = dir + "/walls.csv";
+  const auto rows =
+      read_csv(path, "surface,coordinate_m,pressure_pa,pressure_stderr_pa,shear_pa,samples");
+  std::vector<WallRow> out;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& c = rows[i];
+    const int row = static_cast<int>(i);
+    if (c.size() != 6)
+      throw std::runtime_error(path + ": row " + std::to_string(row + 2) + " needs 6 columns");
+    WallRow w;
+    try {
+      w.surface = surface_from_string(c[0]);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(path + ": row " + std::to_string(row + 2) + ": " + e.what());
+    }
+    w.bin.coordinate_m = to_double(path, row, c[1]);
+    w.bin.pressure_pa = to_double(path, row, c[2]);
+    w.bin.pressure_stderr_pa = to_double(path, row, c[3]);
+    w.bin.shear_pa = to_double(path, row, c[4]);
+    w.bin.samples = static_cast<long long>(to_double(path, row, c[5]));
+    out.push_back(w);
+  }
+  return out;
+}
+
+std::vector<RadialBin> read_dem_profiles(const std::string& dir) {
+  const std::string path = dir + "/profiles.csv";
+  const auto rows = read_csv(path, "r_m,solid_fraction,v_z_m_s,v_theta_m_s,pressure_pa");
+  std::vector<RadialBin> out;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& c = rows[i];
+    const int row = static_cast<int>(i);
+    if (c.size() != 5)
+      throw std::runtime_error(path + ": row " + std::to_string(row + 2) + " needs 5 columns");
+    RadialBin b;
+    b.r_m = to_double(path, row, c[0]);
+    b.solid_fraction = to_double(path, row, c[1]);
+    b.v_z_m_s = to_double(path, row, c[2]);
+    b.v_theta_m_s = to_double(path, row, c[3]);
+    b.pressure_pa = to_double(path, row, c[4]);
+    out.push_back(b);
+  }
+  return out;
+}
+
+}  // namespace screwflow::dem

@@ -1,0 +1,2 @@
+screwflow_add_test(dem SOURCES test_measure.cpp
+  LINKS screwflow::dem)

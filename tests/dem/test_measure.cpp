@@ -1,0 +1,181 @@
+// The measurement accumulator against hand-computed values.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include "screwflow/dem/measure.hpp"
+#include "screwflow/dem/output.hpp"
+
+using namespace screwflow;
+using namespace screwflow::dem;
+
+namespace {
+Geometry test_geometry() {
+  Geometry g;
+  g.barrel_radius_m = 0.008;
+  g.shaft_radius_m = 0.00275;
+  g.pitch_m = 0.016;
+  g.flight_thickness_m = 0.001;
+  g.clearance_m = 0.0001;
+  return g;
+}
+}  // namespace
+
+TEST_CASE("Height above the flight follows z + h (theta - Theta) mod p", "[dem][measure]") {
+  const Geometry g = test_geometry();
+  const double h = g.lead_m();
+  // On the x axis at z = 0 the flight passes through at Theta = 0.
+  CHECK(height_above_flight_m(g, 0.0, 0.005, 0.0, 0.0) == Approx(0.0).margin(1e-15));
+  CHECK(height_above_flight_m(g, 0.0, 0.005, 0.0, 0.004) == Approx(0.004));
+  // Quarter turn: theta = pi/2 adds h pi/2 = p/4.
+  CHECK(height_above_flight_m(g, 0.0, 0.0, 0.005, 0.001) == Approx(0.001 + h * kPi / 2));
+  // Turning the screw by Theta lowers the height by h Theta (mod p).
+  CHECK(height_above_flight_m(g, 1.0, 0.005, 0.0, 0.004) == Approx(0.004 - h));
+  CHECK(height_above_flight_m(g, 2.0, 0.005, 0.0, 0.004) == Approx(0.004 - 2 * h + g.pitch_m));
+  CHECK(flight_side(g, 0.0, 0.005, 0.0, 0.001) == Surface::trailing);
+  CHECK(flight_side(g, 0.0, 0.005, 0.0, 0.015) == Surface::leading);
+}
+
+TEST_CASE("Uniform wall tractions give the hand-computed moments", "[dem][measure]") {
+  const Geometry g = test_geometry();
+  MeasureOptions o;
+  o.radial_bins = 5;
+  o.axial_wall_bins = 8;
+  o.blocks = 2;
+  o.speed_rad_s = 20;
+  Measurement m(g, o);
+  const double p = g.pitch_m, rb = g.barrel_radius_m;
+  const double pressure = 100.0;  // Pa on the barrel
+  // One contact per axial bin per sample, each carrying the bin's share of P * area.
+  const int nb = o.axial_wall_bins;
+  const double bin_area = 2 * kPi * rb * p / nb;
+  for (int sample = 0; sample < 4; ++sample) {
+    m.begin_sample(0.0, sample / 2);
+    for (int i = 0; i < nb; ++i) {
+      const double zeta = (i + 0.5) * p / nb;
+      // At theta = 0, Theta = 0: a = z, zeta = p - z.
+      const double x[3] = {rb - 0.0005, 0.0, p - zeta};
+      const double xc[3] = {rb, 0.0, p - zeta};
+      const double f[3] = {-pressure * bin_area, 0.0, 0.0};  // barrel pushes inwards
+      const double slip[3] = {0.0, 1.0, 0.0};
+      m.add_wall_contact(Surface::barrel, x, xc, f, slip);
+    }
+    m.end_sample();
+  }
+  const MeasuredFields r = m.result();
+  const WallProfile& b = r.wall(Surface::barrel);
+  REQUIRE(b.bins.size() == static_cast<std::size_t>(nb));
+  for (const WallBin& bin : b.bins) {
+    CHECK(bin.pressure_pa == Approx(pressure));
+    CHECK(bin.pressure_stderr_pa == Approx(0.0).margin(1e-9));
+    CHECK(bin.samples == 4);
+  }
+  CHECK(b.mean_pressure_pa == Approx(pressure));
+  CHECK(r.mean_barrel_pressure_pa == Approx(pressure));
+  // Normalised by the mean barrel pressure: Pb0 = p, Pb1 = p^2 / 2.
+  CHECK(r.moments.pb0 == Approx(p));
+  CHECK(r.moments.pb1 == Approx(p * p / 2));
+  CHECK(r.moments.ps0 == 0.0);
+  // No tangential force: no mobilised friction.
+  CHECK(b.mobilised_friction == Approx(0.0).margin(1e-12));
+}
+
+TEST_CASE("Shear along the slip over normal force is the mobilised friction", "[dem][measure]") {
+  const Geometry g = test_geometry();
+  MeasureOptions o;
+  o.speed_rad_s = 20;
+  Measurement m(g, o);
+  m.begin_sample(0.0, 0);
+  const double rb = g.barrel_radius_m;
+  const double x[3] = {0.0, rb - 0.0005, 0.004};
+  const double xc[3] = {0.0, rb, 0.004};
+  // Normal 2 N inwards (-y), tangential 0.6 N opposing a slip along +x (theta direction is -x at
+  // +y).
+  const double f[3] = {-0.6, -2.0, 0.0};
+  const double slip[3] = {3.0, 0.0, 0.0};
+  m.add_wall_contact(Surface::barrel, x, xc, f, slip);
+  m.end_sample();
+  const MeasuredFields r = m.result();
+  CHECK(r.wall(Surface::barrel).mobilised_friction == Approx(0.3));
+}
+
+TEST_CASE("Particle velocities give V_a, phi_b and the kinetic pressure", "[dem][measure]") {
+  const Geometry g = test_geometry();
+  MeasureOptions o;
+  o.radial_bins = 4;
+  o.blocks = 2;
+  o.speed_rad_s = 20;
+  Measurement m(g, o);
+  const double rb = g.barrel_radius_m;
+  const double r = rb - 0.0005;  // in the outermost bin
+  const double vt = 0.1, vz = 0.05;
+  for (int sample = 0; sample < 2; ++sample) {
+    m.begin_sample(0.0, sample);
+    for (int k = 0; k < 8; ++k) {
+      const double th = 2 * kPi * k / 8;
+      const double x[3] = {r * std::cos(th), r * std::sin(th), 0.001 * k};
+      // Rigid azimuthal motion vt e_theta plus vz e_z; half the particles with +dv, half -dv
+      // radially.
+      const double dv = (k % 2 == 0) ? 0.01 : -0.01;
+      const double v[3] = {-vt * std::sin(th) + dv * std::cos(th),
+                           vt * std::cos(th) + dv * std::sin(th), vz};
+      m.add_particle(x, v, 0.0005, 1e-6);
+    }
+    m.end_sample();
+  }
+  const MeasuredFields f = m.result();
+  CHECK(f.axial_velocity_m_s == Approx(vz));
+  CHECK(f.scaled_axial_velocity == Approx(vz / (20 * rb)));
+  CHECK(f.scaled_axial_velocity_stderr == Approx(0.0).margin(1e-12));
+  CHECK(f.phi_b_deg == Approx(std::atan2(vz, vt) * 180 / kPi));
+  const RadialBin& outer = f.profile.back();
+  CHECK(outer.v_theta_m_s == Approx(vt));
+  CHECK(outer.v_r_m_s == Approx(0.0).margin(1e-12));
+  // Kinetic pressure: (1/3V) sum m dv^2 per sample; 8 particles of 1e-6 kg with dv = 0.01.
+  const double r1 = g.shaft_radius_m + 3 * (rb - g.shaft_radius_m) / 4;
+  const double h = g.lead_m(), t = g.flight_thickness_m, rt = rb - g.clearance_m;
+  auto F = [&](double x) {
+    return 0.5 * (x * std::sqrt(x * x + h * h) + h * h * std::asinh(x / h));
+  };
+  const double vol = kPi * (rb * rb - r1 * r1) * g.pitch_m - 2 * kPi * t * (F(rt) - F(r1));
+  CHECK(outer.pressure_pa == Approx(8 * 1e-6 * 0.01 * 0.01 / (3 * vol)));
+}
+
+TEST_CASE("Result files round-trip through the readers", "[dem][io]") {
+  const Geometry g = test_geometry();
+  MeasureOptions o;
+  o.speed_rad_s = 20;
+  Measurement m(g, o);
+  m.begin_sample(0.0, 0);
+  const double x[3] = {0.005, 0.0, 0.004}, v[3] = {0.0, 0.1, 0.02};
+  m.add_particle(x, v, 0.0005, 1e-6);
+  const double xb[3] = {0.0075, 0.0, 0.004}, xc[3] = {0.008, 0.0, 0.004}, fb[3] = {-1.0, 0.2, 0.0},
+               slip[3] = {0.0, -1.0, 0.0};
+  m.add_wall_contact(Surface::barrel, xb, xc, fb, slip);
+  m.end_sample();
+  const MeasuredFields f = m.result();
+  DemSummary s;
+  s.name = "roundtrip";
+  s.particles = 1;
+  s.steps = 10;
+  s.time_step_s = 1e-5;
+  s.threads = 2;
+  fill_summary(s, f);
+  const auto dir = (std::filesystem::temp_directory_path() / "screwflow_test_dem_io").string();
+  std::filesystem::remove_all(dir);
+  write_dem_files(dir, s, f);
+  const DemSummary back = read_dem_summary(dir);
+  CHECK(back.name == "roundtrip");
+  CHECK(back.particles == 1);
+  CHECK(back.threads == 2);
+  CHECK(back.scaled_axial_velocity == Approx(f.scaled_axial_velocity));
+  CHECK(back.moments.pb0 == Approx(f.moments.pb0));
+  CHECK(back.mobilised_friction.barrel == Approx(0.2));
+  const auto walls = read_dem_walls(dir);
+  CHECK(walls.size() == f.walls[0].bins.size() * 2 + f.walls[2].bins.size() * 2);
+  CHECK(walls.front().surface == Surface::barrel);
+  const auto prof = read_dem_profiles(dir);
+  CHECK(prof.size() == f.profile.size());
+}
