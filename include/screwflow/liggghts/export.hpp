@@ -1,0 +1,106 @@
+#pragma once
+// Export of one case to a LIGGGHTS 3.8 deck (issue 7): meshes, initial particles, in.screwflow,
+// run.sh.
+//
+// The deck simulates the same periodic pitch as `screwflow dem`: barrel as a primitive zcylinder,
+// shaft and flight as rotating STL meshes (fix move/mesh rotate), z periodic with period p, the
+// contact model `gran model hooke/stiffness tangential history absolute_damping on` with the case's
+// k_n, k_t, gamma_n, gamma_t, particle-particle and per-surface wall friction, and the filling
+// protocol: particles start on a lattice at a fraction of their diameter and grow without gravity
+// (fix adapt) to the case's diameters, so the solid fraction is the target by construction; then
+// gravity (optional) and rotation for turns_startup + turns_average turns.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "screwflow/case.hpp"
+#include "screwflow/liggghts/mesh.hpp"
+
+namespace screwflow::liggghts {
+
+// The contact parameters in SI, with the definitions of issue 9 (include/screwflow/dem/dem.hpp):
+//   m = rho_p pi d_p^3 / 6; k_n = dem.normal_stiffness or K m g / d_p; k_t = ratio k_n;
+//   gamma_n = dem.normal_damping, or from the restitution e of a d_p pair (m_eff = m / 2):
+//   gamma_n = -2 ln(e) sqrt(m_eff k_n) / sqrt(pi^2 + ln^2 e), e defaulting to the paper's
+//   gamma_n = 317 m sqrt(g / d_p) at K = 1e6; gamma_t = ratio gamma_n;
+//   t_c = pi / sqrt(k_n / m_eff - (gamma_n / (2 m_eff))^2); dt = dem.time_step or fraction t_c.
+// This is the one place where the exporter derives them; it is to be replaced by
+// screwflow::dem::contact_parameters once that is committed (same formulas).
+struct ContactSet {
+  double reference_mass_kg = 0;
+  double normal_stiffness_n_m = 0;
+  double tangential_stiffness_n_m = 0;
+  double normal_damping_n_s_m = 0;
+  double tangential_damping_n_s_m = 0;
+  double restitution = 0;
+  double contact_time_s = 0;
+  double time_step_s = 0;
+  double particle_friction = 0;
+  double barrel_friction = 0, shaft_friction = 0, flight_friction = 0;
+};
+ContactSet contact_set(const CaseSpec& c);  // throws InputError
+
+struct InitialParticle {
+  long long id = 0;
+  int size_class = 0;          // index into dem.size_distribution
+  double diameter_m = 0;       // final diameter
+  double x = 0, y = 0, z = 0;  // lattice site
+};
+
+// Initial state: N = round(nu_target V_free / V_mean) particles on a simple cubic lattice in the
+// free space of one pitch, each at growth_start times its final diameter, clear of every wall and
+// of each other. V_free = pi (r_b^2 - r_s^2) p - pi (r_tip^2 - r_s^2) t (the flight is an axial
+// slab of thickness t over r_s..r_tip).
+struct InitialPacking {
+  std::vector<InitialParticle> particles;
+  double free_volume_m3 = 0;
+  double particle_volume_m3 = 0;  // of the final diameters
+  double solid_fraction = 0;      // particle_volume / free_volume (after growth)
+  double growth_start = 0;        // initial diameter / final diameter, < 1
+  double lattice_spacing_m = 0;
+};
+InitialPacking initial_packing(const CaseSpec& c);  // throws InputError when it cannot be placed
+
+double free_volume_m3(const Geometry& g);
+
+struct ExportOptions {
+  double chord_tolerance_m = 0;  // 0: 0.01 d_p
+  long long fill_steps = -1;     // growth steps; -1: 50 contact times
+  long long settle_steps = -1;   // after growth (and after gravity is switched on); -1: 50 t_c
+  long long run_steps = -1;   // rotation steps in total; -1: (turns_startup + turns_average) turns
+  int dumps_per_turn = 20;    // particle snapshots per turn during averaging
+  long long dump_every = -1;  // overrides dumps_per_turn when > 0
+};
+
+// What the deck will do, step by step; written to screwflow_export.json and read back by the
+// importer.
+struct DeckPlan {
+  long long particles = 0;
+  double time_step_s = 0;
+  long long fill_steps = 0, settle_steps = 0;
+  long long startup_steps = 0, average_steps = 0;  // rotation phases
+  long long steps_per_turn = 0;
+  long long dump_every = 0;
+  long long rotation_start_step = 0;  // timestep at which fix move/mesh is created
+  long long average_start_step = 0;   // first step of averaging (dumps from here on are averaged)
+  double free_volume_m3 = 0;
+  double solid_fraction = 0;
+  double growth_start = 0;
+  double neighbor_skin_m = 0;
+  ScrewMeshes meshes;  // statistics only are written
+  ContactSet contact;
+};
+
+struct Deck {
+  DeckPlan plan;
+  std::vector<std::pair<std::string, std::string>> files;  // relative path, content
+};
+
+Deck make_deck(const CaseSpec& c, const ExportOptions& options);
+
+// Writes every file of the deck under dir (atomically each; run.sh made executable) and creates
+// dir/post for the dumps.
+void write_deck(const Deck& deck, const std::string& dir);
+
+}  // namespace screwflow::liggghts

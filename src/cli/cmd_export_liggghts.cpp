@@ -1,0 +1,62 @@
+// screwflow export-liggghts CASE.toml --out DIR: a LIGGGHTS 3.8 deck of the case (issue 7).
+
+#include <iostream>
+#include <memory>
+
+#include "cli/common.hpp"
+#include "screwflow/liggghts/export.hpp"
+
+namespace screwflow::cli {
+
+namespace {
+struct ExportArgs {
+  CaseArgs c;
+  std::string out;
+  liggghts::ExportOptions o;
+};
+}  // namespace
+
+void add_export_liggghts_command(CLI::App& app) {
+  auto args = std::make_shared<ExportArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "export-liggghts",
+      "Write a LIGGGHTS 3.8 deck of the case's DEM (one periodic pitch): in.screwflow, flight.stl, "
+      "shaft.stl, particles.data, run.sh, screwflow_export.json");
+  add_case_options(sub, args->c);
+  sub->add_option("--out", args->out, "Directory for the deck (created if missing)")
+      ->required()
+      ->type_name("DIR");
+  sub->add_option(
+         "--chord-tolerance", args->o.chord_tolerance_m,
+         "Largest distance of a mesh chord from the analytic surface, m (default 0.01 d_p)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--fill-steps", args->o.fill_steps,
+                  "Growth steps of the filling (default 50 contact times)");
+  sub->add_option("--settle-steps", args->o.settle_steps,
+                  "Relaxation steps after growth, and again after gravity is on (default 50 t_c)");
+  sub->add_option("--run-steps", args->o.run_steps,
+                  "Rotation steps in total instead of (turns_startup + turns_average) turns, split "
+                  "in the same proportion (for smoke tests)");
+  sub->add_option("--dumps-per-turn", args->o.dumps_per_turn,
+                  "Particle snapshots per turn while averaging (default 20)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--dump-every", args->o.dump_every, "Snapshot interval in steps (overrides)");
+  sub->callback([args]() {
+    throw CLI::RuntimeError(guarded([&]() {
+      const CaseSpec c = load_case_args(args->c);
+      const liggghts::Deck deck = liggghts::make_deck(c, args->o);
+      liggghts::write_deck(deck, args->out);
+      const auto& p = deck.plan;
+      std::cout << "export-liggghts: " << args->out << ": " << p.particles
+                << " particles, solid fraction " << fmt_number(p.solid_fraction) << ", dt "
+                << fmt_number(p.time_step_s) << " s, "
+                << p.fill_steps + p.settle_steps + p.startup_steps + p.average_steps << " steps ("
+                << p.steps_per_turn << " per turn), flight " << p.meshes.flight.triangles.size()
+                << " triangles, shaft " << p.meshes.shaft.triangles.size()
+                << " triangles; run: " << args->out << "/run.sh [ranks]\n";
+      return kExitOk;
+    }));
+  });
+}
+
+}  // namespace screwflow::cli
