@@ -1,0 +1,262 @@
+// The linear spring-dashpot-slider and the integrator against closed forms.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "dem/system.hpp"
+#include "screwflow/geometry.hpp"
+
+using namespace screwflow;
+using namespace screwflow::dem;
+
+namespace {
+
+constexpr double kR = 0.5e-3;     // radius, m
+constexpr double kMass = 1.3e-6;  // kg
+constexpr double kKn = 130.0;     // N/m
+
+// A big empty domain: no walls unless asked.
+SystemConfig open_config(double dt) {
+  SystemConfig c;
+  c.walls.barrel_radius_m = 0.01;
+  c.walls.shaft_radius_m = 0.0;
+  c.walls.tip_radius_m = 0.0;
+  c.walls.pitch_m = 0.01;
+  c.walls.lead_m = 0.01 / (2 * kPi);
+  c.barrel = c.shaft = c.flight = false;
+  c.dt_s = dt;
+  c.skin_m = 0.1 * kR;
+  c.pair.kn = kKn;
+  c.pair.kt = 2.0 / 7.0 * kKn;
+  return c;
+}
+
+struct Collision {
+  double contact_time = 0;
+  double v_after = 0;  // relative normal velocity after, separating > 0
+};
+
+// Two equal spheres approaching head-on along x with relative speed 2 v0.
+Collision head_on(double gn, double dt, double v0) {
+  SystemConfig c = open_config(dt);
+  c.pair.gn = gn;
+  System s(c);
+  s.add_particle(-kR - 1e-6, 0, 0.005, kR, kMass);
+  s.add_particle(kR + 1e-6, 0, 0.005, kR, kMass);
+  const double w0[3] = {0, 0, 0};
+  const double va[3] = {v0, 0, 0}, vb[3] = {-v0, 0, 0};
+  s.set_velocity(0, va, w0);
+  s.set_velocity(1, vb, w0);
+  s.prepare();
+  Collision out;
+  long long in_contact = 0;
+  bool touched = false;
+  for (int k = 0; k < 200000; ++k) {
+    s.step(false);
+    const double d = s.pos(1)[0] - s.pos(0)[0];
+    if (d < 2 * kR) {
+      ++in_contact;
+      touched = true;
+    } else if (touched) {
+      break;
+    }
+  }
+  out.contact_time = static_cast<double>(in_contact) * dt;
+  out.v_after = s.vel(1)[0] - s.vel(0)[0];
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Head-on collision: restitution and contact time of the linear spring-dashpot",
+          "[dem][contact]") {
+  // m_eff = m / 2; beta = gamma_n / (2 m_eff); w0^2 = k_n / m_eff;
+  // t_c = pi / sqrt(w0^2 - beta^2); e = exp(-beta t_c).
+  const double m_eff = kMass / 2;
+  const double w0 = std::sqrt(kKn / m_eff);
+  const double gn = 0.4 * 2 * std::sqrt(m_eff * kKn);  // 40 % of critical
+  const double beta = gn / (2 * m_eff);
+  const double tc = kPi / std::sqrt(w0 * w0 - beta * beta);
+  const double e = std::exp(-beta * tc);
+  const double dt = tc / 200;
+  const double v0 = 0.05;
+  const Collision r = head_on(gn, dt, v0);
+  CHECK(r.contact_time == Approx(tc).margin(2 * dt));
+  CHECK(r.v_after / (2 * v0) == Approx(e).epsilon(0.01));
+  // Undamped: elastic, contact time pi / w0.
+  const Collision u = head_on(0.0, dt, v0);
+  CHECK(u.v_after / (2 * v0) == Approx(1.0).epsilon(1e-3));
+  CHECK(u.contact_time == Approx(kPi / w0).margin(2 * dt));
+}
+
+TEST_CASE("Without damping and friction a many-particle system conserves energy",
+          "[dem][contact]") {
+  const double m_eff = kMass / 2;
+  const double tc = kPi / std::sqrt(kKn / m_eff);
+  SystemConfig c = open_config(tc / 50);
+  c.barrel = true;  // frictionless, undamped barrel keeps them together
+  c.barrel_law.kn = kKn;
+  c.walls.barrel_radius_m = 4 * kR;
+  c.walls.pitch_m = 8 * kR;
+  System s(c);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int ix = -1; ix <= 1; ++ix)
+    for (int iy = -1; iy <= 1; ++iy)
+      for (int iz = 0; iz < 3; ++iz) {
+        if (ix * ix + iy * iy > 1) continue;
+        const int i =
+            s.add_particle(ix * 2.05 * kR, iy * 2.05 * kR, (iz + 0.5) * 2.6 * kR, kR, kMass);
+        const double v[3] = {0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng)};
+        const double w[3] = {0, 0, 0};
+        s.set_velocity(i, v, w);
+      }
+  s.prepare();
+  auto energy = [&]() {
+    double e = s.kinetic_energy();
+    const double p = c.walls.pitch_m;
+    for (int i = 0; i < s.size(); ++i) {
+      for (int j = i + 1; j < s.size(); ++j) {
+        double d[3];
+        for (int k = 0; k < 3; ++k) d[k] = s.pos(i)[k] - s.pos(j)[k];
+        d[2] -= p * std::round(d[2] / p);
+        const double delta = 2 * kR - std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (delta > 0) e += 0.5 * kKn * delta * delta;
+      }
+      const double gap = c.walls.barrel_radius_m - std::hypot(s.pos(i)[0], s.pos(i)[1]);
+      if (gap < kR) e += 0.5 * kKn * (kR - gap) * (kR - gap);
+    }
+    return e;
+  };
+  const double e0 = energy();
+  int contacts_seen = 0;
+  for (int k = 0; k < 4000; ++k) {
+    s.step(false);
+    if (s.diagnostics().max_overlap_ratio > 0) ++contacts_seen;
+  }
+  CHECK(contacts_seen > 300);
+  CHECK(energy() == Approx(e0).epsilon(2e-3));
+}
+
+TEST_CASE("A sphere sliding on a wall ends rolling at 5/7 of its initial speed", "[dem][contact]") {
+  const double tc = kPi / std::sqrt(kKn / kMass);
+  SystemConfig c = open_config(tc / 50);
+  c.barrel = true;
+  c.barrel_law.kn = kKn;
+  c.barrel_law.kt = 2.0 / 7.0 * kKn;
+  c.barrel_law.gn = 0.5 * 2 * std::sqrt(kMass * kKn);
+  c.barrel_law.gt = 0.5 * c.barrel_law.gn;
+  c.barrel_law.mu = 0.3;
+  System s(c);
+  // On the inside of the barrel at its bottom, pressed down by gravity, sliding along z (the barrel
+  // is straight along z, so this is a flat wall for the motion).
+  const double g = 9.81;
+  const double rb = c.walls.barrel_radius_m;
+  const double sag = kMass * g / kKn;
+  const int i = s.add_particle(0, -(rb - kR + sag), 0.005, kR, kMass);
+  const double v0 = 0.2;
+  const double v[3] = {0, 0, v0}, w[3] = {0, 0, 0};
+  s.set_velocity(i, v, w);
+  s.set_gravity(0, -g, 0);
+  s.prepare();
+  // Sliding lasts 2 v0 / (7 mu g) ~ 20 ms; run 60 ms.
+  const int steps = static_cast<int>(0.06 / c.dt_s);
+  for (int k = 0; k < steps; ++k) s.step(false);
+  CHECK(s.vel(i)[2] == Approx(5.0 / 7.0 * v0).epsilon(5e-3));
+  // Rolling: the contact point is at rest. n = +e_y at the bottom; v_contact = v_z - R w_x.
+  CHECK(s.vel(i)[2] - kR * s.omega(i)[0] == Approx(0.0).margin(1e-4 * v0));
+}
+
+TEST_CASE("Oblique impacts follow the sticking and gross-sliding regimes (Chung and Ooi test 6)",
+          "[dem][contact]") {
+  // Undamped, k_t / k_n = 2/7: the tangential oscillation of the contact point has the period of
+  // the normal one, and F_t / F_n = (2/7) v_t / v_n throughout. Hence for tan(theta) < 3.5 mu the
+  // contact point's tangential velocity is exactly reversed; for tan(theta) > 7 mu the sphere
+  // slides throughout: v_t' = v_t - 2 mu v_n, R w' = 5 mu v_n.
+  const double tc = kPi / std::sqrt(kKn / kMass);
+  const double mu = 0.3;
+  auto impact = [&](double vt, double vn, double& vt_out, double& rw_out) {
+    SystemConfig c = open_config(tc / 400);
+    c.barrel = true;
+    c.barrel_law.kn = kKn;
+    c.barrel_law.kt = 2.0 / 7.0 * kKn;
+    c.barrel_law.mu = mu;
+    System s(c);
+    const double rb = c.walls.barrel_radius_m;
+    const int i = s.add_particle(0, -(rb - kR - 1e-7), 0.005, kR, kMass);
+    const double v[3] = {0, -vn, vt}, w[3] = {0, 0, 0};
+    s.set_velocity(i, v, w);
+    s.prepare();
+    bool touched = false;
+    for (int k = 0; k < 100000; ++k) {
+      s.step(false);
+      const double gap = rb - std::hypot(s.pos(i)[0], s.pos(i)[1]);
+      if (gap < kR) touched = true;
+      if (touched && gap > kR) break;
+    }
+    vt_out = s.vel(i)[2];
+    rw_out = kR * s.omega(i)[0];
+  };
+  const double vn = 0.1;
+  {
+    const double vt = 0.5 * vn;  // tan = 0.5 < 3.5 mu = 1.05
+    double vt1, rw1;
+    impact(vt, vn, vt1, rw1);
+    CHECK(vt1 - rw1 == Approx(-vt).epsilon(0.01));
+  }
+  {
+    const double vt = 5.0 * vn;  // tan = 5 > 7 mu = 2.1
+    double vt1, rw1;
+    impact(vt, vn, vt1, rw1);
+    CHECK(vt1 == Approx(vt - 2 * mu * vn).epsilon(0.002));
+    CHECK(rw1 == Approx(5 * mu * vn).epsilon(0.002));
+  }
+}
+
+TEST_CASE("Pair forces cancel: total force is the wall force and axial momentum is conserved",
+          "[dem][contact]") {
+  const double tc = kPi / std::sqrt(kKn / kMass);
+  SystemConfig c = open_config(tc / 30);
+  c.barrel = true;  // frictionless barrel: no axial force
+  c.barrel_law.kn = kKn;
+  c.barrel_law.gn = 0.02;
+  c.walls.barrel_radius_m = 5 * kR;
+  c.walls.pitch_m = 10 * kR;
+  c.pair.gn = 0.02;
+  c.pair.gt = 0.01;
+  c.pair.mu = 0.5;
+  c.threads = 2;
+  System s(c);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 40; ++k) {
+    const int i =
+        s.add_particle(3 * kR * u(rng), 3 * kR * u(rng), 5 * kR * (1 + u(rng)), 0.7 * kR, kMass);
+    const double v[3] = {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)}, w[3] = {0, 0, 0};
+    s.set_velocity(i, v, w);
+  }
+  s.prepare();
+  auto pz = [&]() {
+    double p = 0;
+    for (int i = 0; i < s.size(); ++i) p += s.mass(i) * s.vel(i)[2];
+    return p;
+  };
+  const double p0 = pz();
+  double scale = 0;
+  for (int k = 0; k < 3000; ++k) {
+    s.step(true);
+    double total[3] = {0, 0, 0}, wall[3] = {0, 0, 0};
+    for (int i = 0; i < s.size(); ++i) {
+      for (int q = 0; q < 3; ++q) total[q] += s.force(i)[q];
+      const WallRecord& r = s.wall_records()[2 * i];
+      if (r.surface >= 0)
+        for (int q = 0; q < 3; ++q) wall[q] += r.f[q];
+      for (int q = 0; q < 3; ++q) scale = std::max(scale, std::fabs(s.force(i)[q]));
+    }
+    for (int q = 0; q < 3; ++q) REQUIRE(std::fabs(total[q] - wall[q]) <= 1e-12 * scale + 1e-300);
+  }
+  CHECK(scale > 0);
+  CHECK(std::fabs(pz() - p0) <= 1e-12 * 40 * kMass * 0.1);
+}

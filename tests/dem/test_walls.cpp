@@ -1,0 +1,182 @@
+// Distances and normals of the analytic walls at hand-computed points, and against brute force.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "dem/walls.hpp"
+#include "screwflow/geometry.hpp"
+
+using namespace screwflow;
+using namespace screwflow::dem;
+
+namespace {
+
+WallGeometry walls() {
+  WallGeometry w;
+  w.barrel_radius_m = 8.0;
+  w.shaft_radius_m = 2.75;
+  w.tip_radius_m = 7.9;
+  w.half_thickness_m = 0.5;
+  w.pitch_m = 16.0;
+  w.lead_m = 16.0 / (2 * kPi);
+  return w;
+}
+
+// The mid-surface point at radius rho, angle phi (screw angle 0, sheet through z = 0 at phi = 0).
+void sheet_point(const WallGeometry& w, double rho, double phi, double out[3]) {
+  out[0] = rho * std::cos(phi);
+  out[1] = rho * std::sin(phi);
+  out[2] = -w.lead_m * phi;
+}
+
+// Unit normal of the helicoid z + h phi = 0 at (rho, phi), on the side of increasing z + h phi:
+// grad(z + h phi) = e_z + (h / rho) e_phi.
+void sheet_normal(const WallGeometry& w, double rho, double phi, double out[3]) {
+  const double s = std::sqrt(rho * rho + w.lead_m * w.lead_m);
+  out[0] = -w.lead_m / s * std::sin(phi);
+  out[1] = w.lead_m / s * std::cos(phi);
+  out[2] = rho / s;
+}
+
+WallPoint flight_at(const WallGeometry& w, const double x[3], double screw_angle = 0.0) {
+  double z = std::fmod(x[2], w.pitch_m);
+  if (z < 0) z += w.pitch_m;
+  const double a = flight_offset(w, screw_angle, x[0], x[1], z);
+  return flight_point(w, x[0], x[1], z, a);
+}
+
+// Brute-force distance from x to the flight mid-surface (rho in [0, r_tip], three sheets).
+double brute_mid_distance(const WallGeometry& w, const double x[3]) {
+  double best = 1e300;
+  for (int k = -1; k <= 1; ++k) {
+    for (int ir = 0; ir <= 400; ++ir) {
+      const double rho = w.tip_radius_m * ir / 400.0;
+      const double theta = std::atan2(x[1], x[0]);
+      for (int ip = -400; ip <= 400; ++ip) {
+        const double phi = theta + 0.8 * ip / 400.0;
+        const double p[3] = {rho * std::cos(phi), rho * std::sin(phi),
+                             -w.lead_m * phi + k * w.pitch_m};
+        double dz = x[2] - p[2];
+        const double d2 = (x[0] - p[0]) * (x[0] - p[0]) + (x[1] - p[1]) * (x[1] - p[1]) + dz * dz;
+        best = std::min(best, d2);
+      }
+    }
+  }
+  return std::sqrt(best);
+}
+
+}  // namespace
+
+TEST_CASE("Barrel and shaft gaps and normals are radial", "[dem][walls]") {
+  const WallGeometry w = walls();
+  const WallPoint b = barrel_point(w, 3.0, 4.0, 1.0);  // r = 5
+  CHECK(b.gap == Approx(3.0));
+  CHECK(b.n[0] == Approx(-0.6));
+  CHECK(b.n[1] == Approx(-0.8));
+  CHECK(b.n[2] == 0.0);
+  CHECK(b.c[0] == Approx(4.8));
+  CHECK(b.c[1] == Approx(6.4));
+  const WallPoint s = shaft_point(w, 3.0, 4.0, 1.0);
+  CHECK(s.gap == Approx(2.25));
+  CHECK(s.n[0] == Approx(0.6));
+  CHECK(s.n[1] == Approx(0.8));
+  CHECK(s.c[0] == Approx(0.6 * 2.75));
+}
+
+TEST_CASE("A point offset along the helicoid normal is at that distance from the mid-surface",
+          "[dem][walls]") {
+  const WallGeometry w = walls();
+  for (double rho : {3.0, 5.0, 7.5}) {
+    for (double phi : {0.3, 2.0, -1.0}) {
+      for (double s : {0.55, 0.9, -0.7}) {
+        double p[3], n[3];
+        sheet_point(w, rho, phi, p);
+        sheet_normal(w, rho, phi, n);
+        const double x[3] = {p[0] + s * n[0], p[1] + s * n[1], p[2] + s * n[2]};
+        const WallPoint q = flight_at(w, x);
+        INFO("rho " << rho << " phi " << phi << " s " << s);
+        CHECK(q.gap == Approx(std::fabs(s) - w.half_thickness_m).margin(1e-12));
+        const double sign = s > 0 ? 1.0 : -1.0;
+        CHECK(q.n[0] == Approx(sign * n[0]).margin(1e-12));
+        CHECK(q.n[1] == Approx(sign * n[1]).margin(1e-12));
+        CHECK(q.n[2] == Approx(sign * n[2]).margin(1e-12));
+        CHECK(q.rho == Approx(rho).margin(1e-12));
+        // The foot on the flight face is at half a thickness from the mid-surface point.
+        CHECK(q.c[0] == Approx(p[0] + sign * w.half_thickness_m * n[0]).margin(1e-12));
+      }
+    }
+  }
+}
+
+TEST_CASE("Flight distances are continuous across the periodic seam", "[dem][walls]") {
+  const WallGeometry w = walls();
+  // Sheet point at phi = -0.05 has z = 0.05 h; offset downwards (s < 0) it crosses z = 0 and
+  // wraps to z near p.
+  double p[3], n[3];
+  sheet_point(w, 5.0, -0.05, p);
+  sheet_normal(w, 5.0, -0.05, n);
+  const double s = -0.8;
+  const double x[3] = {p[0] + s * n[0], p[1] + s * n[1], p[2] + s * n[2]};
+  REQUIRE(x[2] < 0);
+  const double wrapped[3] = {x[0], x[1], x[2] + w.pitch_m};
+  const WallPoint q = flight_at(w, wrapped);
+  CHECK(q.gap == Approx(0.8 - 0.5).margin(1e-12));
+  CHECK(q.n[2] == Approx(-n[2]).margin(1e-12));
+  CHECK(q.a < 0);  // below the sheet: it is the leading flight for this point
+  // The same point one pitch up gives the same answer.
+  const double up[3] = {x[0], x[1], x[2] + 2 * w.pitch_m};
+  CHECK(flight_at(w, up).gap == Approx(q.gap).margin(1e-12));
+}
+
+TEST_CASE("Beyond the flight tip the nearest point is on the rounded edge", "[dem][walls]") {
+  const WallGeometry w = walls();
+  // Radially outwards from the tip helix point at phi: the tip helix is the nearest curve, so the
+  // distance to the mid-surface edge is the radial offset and the normal is e_r.
+  const double phi = 0.7, off = 0.08;
+  const double r = w.tip_radius_m + off;
+  const double x[3] = {r * std::cos(phi), r * std::sin(phi), -w.lead_m * phi + w.pitch_m};
+  const WallPoint q = flight_at(w, x);
+  CHECK(q.rho == Approx(w.tip_radius_m));
+  CHECK(q.gap == Approx(off - w.half_thickness_m).margin(1e-12));
+  CHECK(q.n[0] == Approx(std::cos(phi)).margin(1e-12));
+  CHECK(q.n[1] == Approx(std::sin(phi)).margin(1e-12));
+  CHECK(q.n[2] == Approx(0.0).margin(1e-12));
+}
+
+TEST_CASE("Turning the screw by Theta turns the flight", "[dem][walls]") {
+  const WallGeometry w = walls();
+  double p[3], n[3];
+  sheet_point(w, 4.0, 1.0, p);
+  sheet_normal(w, 4.0, 1.0, n);
+  const double x[3] = {p[0] + 0.7 * n[0], p[1] + 0.7 * n[1], p[2] + 0.7 * n[2]};
+  const WallPoint q0 = flight_at(w, x);
+  // Rotate the point and the screw by the same angle: same gap.
+  const double T = 0.9;
+  const double xr[3] = {x[0] * std::cos(T) - x[1] * std::sin(T),
+                        x[0] * std::sin(T) + x[1] * std::cos(T), x[2]};
+  CHECK(flight_at(w, xr, T).gap == Approx(q0.gap).margin(1e-12));
+  // Rotating the screw alone by Theta is the same as lowering the point by h Theta.
+  const double xl[3] = {x[0], x[1], x[2] - w.lead_m * T};
+  CHECK(flight_at(w, x, T).gap == Approx(flight_at(w, xl).gap).margin(1e-12));
+}
+
+TEST_CASE("Flight distances agree with a brute-force search", "[dem][walls]") {
+  const WallGeometry w = walls();
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ur(3.0, 8.0), ut(-kPi, kPi), uz(0.0, 16.0);
+  int checked = 0;
+  for (int k = 0; k < 12; ++k) {
+    const double r = ur(rng), t = ut(rng), z = uz(rng);
+    const double x[3] = {r * std::cos(t), r * std::sin(t), z};
+    const WallPoint q = flight_at(w, x);
+    if (q.gap > 2.0) continue;  // the search grid only covers nearby feet
+    const double brute = brute_mid_distance(w, x) - w.half_thickness_m;
+    INFO("r " << r << " theta " << t << " z " << z);
+    CHECK(q.gap <= brute + 1e-9);                // exact is never worse than the grid
+    CHECK(q.gap == Approx(brute).margin(2e-3));  // grid spacing ~ 0.02 in rho and angle
+    ++checked;
+  }
+  CHECK(checked >= 3);
+}
