@@ -29,7 +29,9 @@ struct SideResultants {
 };
 
 // All six residuals and the exact relation for plug angle phi_b, wall moments m and side resultants
-// (corrected form). exact = (Tz) - h (Fz), written out as in PHYSICS.md "The exact relation".
+// (corrected form). exact = (Tz) - h (Fz), written out independently as in PHYSICS.md "The exact
+// relation": mu_s r_s S_s Ps0 + mu_w int (r^2 + h^2)(P_lw + P_tw) dr - mu_b r_b^2 Pb0 cos(phi +
+// alpha_b) / cos(alpha_b) (screw-side dissipation minus barrel dissipation, per unit slip rate).
 BalanceResiduals corrected_residuals(const Geometry& g, const Friction& f, double phi_b_rad,
                                      const PressureMoments& m, const SideResultants& side);
 

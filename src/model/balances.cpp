@@ -37,11 +37,11 @@ BalanceResiduals printed_wall_terms(const Geometry& g, const Friction& f, double
          (m.plw2 - m.ptw2) + muw * h * (m.plw1 + m.ptw1);
   r.tz = -mub * rb * rb * c * m.pb0 + mus * rs * rs * cos_as * m.ps0 + h * (m.ptw1 - m.plw1) +
          muw * (m.plw2 + m.ptw2);
-  // The power balance, written independently of (Tz) and (Fz):
-  // mu_b r_b^2 Pb0 cos(phi + alpha_b) / cos(alpha_b) = mu_s r_s S_s Ps0 + mu_w int (r^2 + h^2)(P_lw
-  // + P_tw) dr, with cos(phi + alpha_b) / cos(alpha_b) = cos(phi) - (h / r_b) sin(phi).
-  r.exact = mub * rb * rb * m.pb0 * (c - (h / rb) * s) - mus * rs * Ss * m.ps0 -
-            muw * (m.plw2 + m.ptw2 + h * h * (m.plw0 + m.ptw0));
+  // The power balance, written independently of (Tz) and (Fz), with the sign of (Tz) - h (Fz):
+  // mu_s r_s S_s Ps0 + mu_w int (r^2 + h^2)(P_lw + P_tw) dr - mu_b r_b^2 Pb0 cos(phi + alpha_b) /
+  // cos(alpha_b), with cos(phi + alpha_b) / cos(alpha_b) = cos(phi) - (h / r_b) sin(phi).
+  r.exact = mus * rs * Ss * m.ps0 + muw * (m.plw2 + m.ptw2 + h * h * (m.plw0 + m.ptw0)) -
+            mub * rb * rb * m.pb0 * (c - (h / rb) * s);
   return r;
 }
 

@@ -18,7 +18,8 @@ void solve_bounds(const CaseSpec& c, SolveResult& r) {
     r.bounds = b;
     return set_stick(r, *why);
   }
-  const PressureProfiles prior = graded_uniform_prior(c.geometry, c.model.nodes, bound_radius_m(c.geometry, c.friction));
+  const PressureProfiles prior =
+      graded_uniform_prior(c.geometry, c.model.nodes, bound_radius_m(c.geometry, c.friction));
   const double phi0 = start_phi(c, phi_ub);
   // A 1e-9 weight of the L2 distance to the uniform field makes the pressure unique (the problem is
   // otherwise a degenerate LP in the pressures, on which Ipopt can stall); its effect on phi_b is

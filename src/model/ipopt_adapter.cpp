@@ -158,7 +158,8 @@ struct IpoptSolver::Impl {
   std::string setup_error;  // non-empty: an option was rejected or Initialize failed
   Ipopt::SmartPtr<TnlpAdapter> tnlp = new TnlpAdapter;  // re-pointed at each problem
 
-  explicit Impl(const NlpOptions& o) : app(IpoptApplicationFactory()) {
+  // No console journalist: the library never prints (not even Ipopt's option errors).
+  explicit Impl(const NlpOptions& o) : app(new Ipopt::IpoptApplication(false)) {
     auto& opt = *app->Options();
     auto str = [&](const char* k, const char* v) {
       if (!opt.SetStringValue(k, v)) setup_error += std::string(" ") + k + "=" + v;

@@ -24,7 +24,9 @@ void solve_least_squares(const CaseSpec& c, SolveResult& r) {
     case NlpStatus::acceptable:
       fill_from_solution(c, nlp, s, BalanceForm::corrected, r);
       if (r.phi_b_rad < kStickPhiRad) {
-        set_stick(r, what + ": the closest feasible field has phi_b = 0 (stick)");
+        set_stick(r, fmt::format("{}: the feasible field closest to the prior has phi_b = 0: the "
+                                 "closure predicts sticking (feasible phi_b reach {:.4g} deg)",
+                                 what, phi_ub * 180 / kPi));
       } else {
         r.status = Status::converged;
         r.message = what + (s.status == NlpStatus::acceptable ? " (acceptable level)" : "");

@@ -32,13 +32,13 @@ Forms make_forms(const Geometry& g, const Friction& f) {
   F.fz.a[ptw1] = 1;
   F.fz.a[plw0] = -muw * h;
   F.fz.a[ptw0] = -muw * h;
-  // mu_b r_b^2 Pb0 (cos(phi) - (h / r_b) sin(phi)) - mu_s r_s S_s Ps0 - mu_w int (r^2 + h^2)(P_lw +
-  // P_tw)
-  F.exact.c[pb0] = mub * rb * rb;
-  F.exact.s[pb0] = -mub * rb * h;
-  F.exact.a[ps0] = -mus * rs * Ss;
-  F.exact.a[plw2] = F.exact.a[ptw2] = -muw;
-  F.exact.a[plw0] = F.exact.a[ptw0] = -muw * h * h;
+  // (Tz) - h (Fz) = mu_s r_s S_s Ps0 + mu_w int (r^2 + h^2)(P_lw + P_tw) dr
+  //                 - mu_b r_b^2 Pb0 (cos(phi) - (h / r_b) sin(phi))
+  F.exact.c[pb0] = -mub * rb * rb;
+  F.exact.s[pb0] = mub * rb * h;
+  F.exact.a[ps0] = mus * rs * Ss;
+  F.exact.a[plw2] = F.exact.a[ptw2] = muw;
+  F.exact.a[plw0] = F.exact.a[ptw0] = muw * h * h;
   F.norm.a[pb0] = 1;
   F.pbar.a[pb0] = rb;
   F.pbar.a[ps0] = -rs;

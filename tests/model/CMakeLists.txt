@@ -1,1 +1,4 @@
-screwflow_add_test(model SOURCES test_frictionless.cpp LINKS screwflow::model)
+screwflow_add_test(model
+  SOURCES test_frictionless.cpp test_balances.cpp test_pressure_field.cpp test_nlp.cpp
+          test_closures.cpp test_prior.cpp
+  LINKS screwflow::model)

@@ -21,14 +21,15 @@ CaseSpec make_case(double x, Closure closure, double mus, double muw) {
 }  // namespace
 
 TEST_CASE("EveryClosureIsTheClosedFormWithAFrictionlessScrew", "[model]") {
-  for (Closure cl : {Closure::frictionless, Closure::isotropic, Closure::darnell_mol,
-                     Closure::lateral_stress, Closure::least_squares, Closure::bounds,
-                     Closure::paper}) {
+  for (Closure cl :
+       {Closure::frictionless, Closure::isotropic, Closure::darnell_mol, Closure::lateral_stress,
+        Closure::least_squares, Closure::bounds, Closure::paper}) {
     for (double x : {0.5, 1.0, 3.0, 6.0}) {
       const SolveResult r = solve(make_case(x, cl, 0, 0));
       REQUIRE(r.status == Status::converged);
       CHECK(1 / std::tan(r.phi_b_rad) == Approx(x / kPi).epsilon(1e-12));
-      CHECK(r.kinematics.scaled_axial_velocity == Approx(kPi * x / (x * x + kPi * kPi)).epsilon(1e-12));
+      CHECK(r.kinematics.scaled_axial_velocity ==
+            Approx(kPi * x / (x * x + kPi * kPi)).epsilon(1e-12));
     }
   }
 }
