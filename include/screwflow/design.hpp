@@ -93,7 +93,8 @@ struct OptimizeOptions {
   std::optional<double> max_power_w;         // P <= max (needs operation.barrel_pressure)
   std::optional<double> min_discharge_m3_s;  // Q >= min (bulk)
   GlobalStage global = GlobalStage::grid;
-  int grid_points = 41;          // per variable for the grid stage (>= 3); capped at 4000 points
+  // Grid stage: points per variable (>= 3), fewer when the grid would exceed 441 points.
+  int grid_points = 41;
   int direct_evaluations = 400;  // evaluation budget of the DIRECT stage
   // Local polish: NLopt LN_BOBYQA without constraints, LN_COBYLA with them, inside the bracket
   // found by the global stage. It stops when a step changes every variable by less than xtol_rel *

@@ -312,7 +312,7 @@ OptimizeResult optimize(const CaseSpec& base, const OptimizeOptions& o) {
     // Bracketing sweep: a regular grid, solved in parallel; the best point and its neighbour
     // cells bracket the optimum.
     int g = o.grid_points;
-    while (g > 3 && std::pow(static_cast<double>(g), static_cast<double>(n)) > 4000.0) --g;
+    while (g > 3 && std::pow(static_cast<double>(g), static_cast<double>(n)) > 441.0) --g;
     long total = 1;
     for (std::size_t i = 0; i < n; ++i) total *= g;
     std::vector<std::vector<double>> xs(static_cast<std::size_t>(total), std::vector<double>(n));
