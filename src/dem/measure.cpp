@@ -262,11 +262,11 @@ MeasuredFields Measurement::result() const {
   const double dr = (rb - rs) / nr;
   const double dtheta = 2.0 * kPi / nt;
 
-  // Free (flight-excluded) volume of a bin [r1, r2] x dtheta x p, time-averaged.
+  // Free (flight-excluded) volume of a bin [r1, r2] x dtheta x p, time-averaged: the flight has
+  // axial thickness t up to r_tip, so it occupies t dtheta (r^2 / 2) between radii.
   auto free_volume = [&](double r1, double r2, double dth) {
-    const double flight =
-        dth * t *
-        (helix_arc_integral(std::min(r2, r_tip), h) - helix_arc_integral(std::min(r1, r_tip), h));
+    const double a = std::min(r1, r_tip), b = std::min(r2, r_tip);
+    const double flight = dth * t * 0.5 * (b * b - a * a);
     return std::max(0.0, 0.5 * dth * (r2 * r2 - r1 * r1) * p - std::max(0.0, flight));
   };
 

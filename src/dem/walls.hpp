@@ -3,22 +3,23 @@
 //
 //   barrel: the inside of the cylinder r = r_b (at rest);
 //   shaft:  the outside of the cylinder r = r_s (turning at omega about +e_z);
-//   flight: the points within half_thickness of the helicoid mid-surface
-//           S = {(rho cos phi, rho sin phi, z) : z + h (phi - Theta) = 0 mod p, 0 <= rho <= r_tip},
-//           h = p / (2 pi), r_tip = r_b - clearance, Theta the screw angle (measure.hpp). The
-//           flight is thus of uniform normal thickness t with a rounded edge of radius t/2 at the
-//           tip; it turns at omega, so a point c of its surface moves with omega e_z x c.
+//   flight: the solid between the two helicoids z + h (theta - Theta) = +-t/2 (mod p), for radii
+//           up to r_tip = r_b - clearance, h = p / (2 pi), Theta the screw angle (measure.hpp): a
+//           flight of axial thickness t (its normal thickness is t cos(alpha(r))) with a flat
+//           cylindrical tip r = r_tip, the same solid as the exported LIGGGHTS mesh
+//           (src/liggghts/mesh.cpp). It turns at omega, so a point c of its surface moves with
+//           omega e_z x c. Its volume per pitch is pi (r_tip^2 - r_s^2) t.
 // The domain is periodic in z with period p, and the helicoid is too, so only the nearest sheet
 // matters (sheets are p apart axially; contacts need p > t + 2 d_max).
 //
-// The distance to the mid-surface is exact: for a point at (r, theta) with axial offset a from the
-// nearest sheet, a foot point at angle theta + psi and radius rho has squared distance
-//   r^2 + rho^2 - 2 r rho cos(psi) + (a + h psi)^2,
-// minimal over rho at rho = r cos(psi) (if <= r_tip), leaving f(psi) = r^2 sin^2(psi) + (a + h
-// psi)^2, solved for f'(psi) = 0 by Newton's method from the tangent-plane value psi0 = -a h / (r^2
-// + h^2). When r cos(psi) > r_tip the foot is on the tip helix, g(psi) = r^2 + r_tip^2 - 2 r r_tip
-// cos(psi)
-// + (a + h psi)^2, also by Newton.
+// The distance to a face is exact: a face is a helicoid, and for a point at (r, theta) with axial
+// offset a' from it, a foot point at angle theta + psi and radius rho has squared distance
+//   r^2 + rho^2 - 2 r rho cos(psi) + (a' + h psi)^2,
+// minimal over rho at rho = r cos(psi) (if <= r_tip), leaving f(psi) = r^2 sin^2(psi) + (a' + h
+// psi)^2, solved for f'(psi) = 0 by Newton's method from the tangent-plane value psi0 = -a' h /
+// (r^2 + h^2). When r cos(psi) > r_tip the foot is on the face's edge helix, g(psi) = r^2 + r_tip^2
+// - 2 r r_tip cos(psi) + (a' + h psi)^2, also by Newton. Beyond the tip within the flight's axial
+// span the nearest point is on the tip cylinder.
 
 #include <cmath>
 
@@ -80,24 +81,52 @@ inline double flight_offset(const WallGeometry& w, double screw_angle_rad, doubl
   return a - w.pitch_m * std::floor(a / w.pitch_m + 0.5);
 }
 
-// A cheap test: false when the centre is certainly farther than reach from the flight mid-surface.
-// From |z - z_foot| = |a + h psi| <= d and r |sin psi| <= d: |a| <= d (1 + (pi/2) h / r).
+// A cheap test: false when a centre at axial offset a from the mid-surface is certainly farther
+// than reach from the flight. For a face at offset a' = |a| - t/2: from |z - z_foot| = |a' + h psi|
+// <= d and r |sin psi| <= d follows |a'| <= d (1 + (pi/2) h / r).
 inline bool flight_may_touch(const WallGeometry& w, double a, double r, double reach) {
-  return std::fabs(a) <= reach * (1.0 + 1.5707963267948966 * w.lead_m / r);
+  return std::fabs(a) - w.half_thickness_m <= reach * (1.0 + 1.5707963267948966 * w.lead_m / r);
 }
 
-// Flight: the nearest point of the flight surface (mid-surface offset by t/2 along the normal).
-// a: the axial offset from flight_offset(). Precondition: r > 0.
+// Flight: the nearest point of the flight surface. a: the axial offset from flight_offset().
+// Precondition: r > 0. A centre inside the solid gets a negative gap.
 inline WallPoint flight_point(const WallGeometry& w, double x, double y, double z, double a) {
   WallPoint q;
+  q.a = a;
   const double r = std::sqrt(x * x + y * y);
-  const double h = w.lead_m, rt = w.tip_radius_m;
+  const double h = w.lead_m, rt = w.tip_radius_m, ht = w.half_thickness_m;
   const double ct = x / r, st = y / r;  // cos, sin of theta
-  // Face: minimise r^2 sin^2 psi + (a + h psi)^2.
-  double psi = -a * h / (r * r + h * h);
+  const double sgn = a >= 0 ? 1.0 : -1.0;
+  const double ah = std::fabs(a);
+  if (ah <= ht) {
+    if (r > rt) {  // beside the tip cylinder
+      q.gap = r - rt;
+      q.n[0] = ct;
+      q.n[1] = st;
+      q.n[2] = 0;
+      q.c[0] = rt * ct;
+      q.c[1] = rt * st;
+      q.c[2] = z;
+      q.rho = rt;
+    } else {  // inside the flight: push out through the nearer face
+      const double s = std::sqrt(r * r + h * h);
+      q.gap = -(ht - ah) * r / s;
+      q.n[0] = -sgn * (h / s) * st;
+      q.n[1] = sgn * (h / s) * ct;
+      q.n[2] = sgn * r / s;
+      q.c[0] = x;
+      q.c[1] = y;
+      q.c[2] = z - a + sgn * ht;
+      q.rho = r;
+    }
+    return q;
+  }
+  const double ap = sgn * (ah - ht);  // offset from the face on this side
+  // Face: minimise r^2 sin^2 psi + (ap + h psi)^2.
+  double psi = -ap * h / (r * r + h * h);
   for (int it = 0; it < 12; ++it) {
     const double s2 = std::sin(2 * psi), c2 = std::cos(2 * psi);
-    const double g1 = 0.5 * r * r * s2 + h * (a + h * psi);
+    const double g1 = 0.5 * r * r * s2 + h * (ap + h * psi);
     const double g2 = r * r * c2 + h * h;
     const double step = g1 / g2;
     psi -= step;
@@ -105,11 +134,11 @@ inline WallPoint flight_point(const WallGeometry& w, double x, double y, double 
   }
   double rho = r * std::cos(psi);
   if (rho > rt) {
-    // Tip: minimise r^2 + rt^2 - 2 r rt cos psi + (a + h psi)^2.
+    // Edge: minimise r^2 + rt^2 - 2 r rt cos psi + (ap + h psi)^2.
     rho = rt;
-    psi = -a * h / (r * rt + h * h);
+    psi = -ap * h / (r * rt + h * h);
     for (int it = 0; it < 12; ++it) {
-      const double g1 = r * rt * std::sin(psi) + h * (a + h * psi);
+      const double g1 = r * rt * std::sin(psi) + h * (ap + h * psi);
       const double g2 = r * rt * std::cos(psi) + h * h;
       const double step = g1 / g2;
       psi -= step;
@@ -117,32 +146,24 @@ inline WallPoint flight_point(const WallGeometry& w, double x, double y, double 
     }
   }
   const double cp = std::cos(psi), sp = std::sin(psi);
-  // Foot on the mid-surface at angle theta + psi, radius rho, axial z - a - h psi.
-  const double fx = rho * (ct * cp - st * sp);
-  const double fy = rho * (st * cp + ct * sp);
-  const double fz = z - a - h * psi;
-  double dx = x - fx, dy = y - fy, dz = z - fz;
-  double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-  if (!(d > 0)) {
-    // On the mid-surface itself: use the face normal on the side of positive a.
+  // Foot on the face at angle theta + psi, radius rho, axial z - ap - h psi.
+  q.c[0] = rho * (ct * cp - st * sp);
+  q.c[1] = rho * (st * cp + ct * sp);
+  q.c[2] = z - ap - h * psi;
+  const double dx = x - q.c[0], dy = y - q.c[1], dz = z - q.c[2];
+  const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+  q.gap = d;
+  if (d > 0) {
+    q.n[0] = dx / d;
+    q.n[1] = dy / d;
+    q.n[2] = dz / d;
+  } else {  // on the face: its normal
     const double s = std::sqrt(rho * rho + h * h);
-    const double et[2] = {-st, ct};
-    dx = (h / s) * et[0];
-    dy = (h / s) * et[1];
-    dz = rho / s;
-    d = 1.0;
-    q.gap = -w.half_thickness_m;
-  } else {
-    q.gap = d - w.half_thickness_m;
+    q.n[0] = -sgn * (h / s) * st;
+    q.n[1] = sgn * (h / s) * ct;
+    q.n[2] = sgn * rho / s;
   }
-  q.n[0] = dx / d;
-  q.n[1] = dy / d;
-  q.n[2] = dz / d;
-  q.c[0] = fx + w.half_thickness_m * q.n[0];
-  q.c[1] = fy + w.half_thickness_m * q.n[1];
-  q.c[2] = fz + w.half_thickness_m * q.n[2];
   q.rho = rho;
-  q.a = a;
   return q;
 }
 

@@ -135,11 +135,9 @@ TEST_CASE("Particle velocities give V_a, phi_b and the kinetic pressure", "[dem]
   CHECK(outer.v_r_m_s == Approx(0.0).margin(1e-12));
   // Kinetic pressure: (1/3V) sum m dv^2 per sample; 8 particles of 1e-6 kg with dv = 0.01.
   const double r1 = g.shaft_radius_m + 3 * (rb - g.shaft_radius_m) / 4;
-  const double h = g.lead_m(), t = g.flight_thickness_m, rt = rb - g.clearance_m;
-  auto F = [&](double x) {
-    return 0.5 * (x * std::sqrt(x * x + h * h) + h * h * std::asinh(x / h));
-  };
-  const double vol = kPi * (rb * rb - r1 * r1) * g.pitch_m - 2 * kPi * t * (F(rt) - F(r1));
+  const double t = g.flight_thickness_m, rt = rb - g.clearance_m;
+  // The flight (axial thickness t up to r_tip) takes pi t (rt^2 - r1^2) of the annulus.
+  const double vol = kPi * (rb * rb - r1 * r1) * g.pitch_m - kPi * t * (rt * rt - r1 * r1);
   CHECK(outer.pressure_pa == Approx(8 * 1e-6 * 0.01 * 0.01 / (3 * vol)));
 }
 

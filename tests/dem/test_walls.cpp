@@ -24,11 +24,11 @@ WallGeometry walls() {
   return w;
 }
 
-// The mid-surface point at radius rho, angle phi (screw angle 0, sheet through z = 0 at phi = 0).
-void sheet_point(const WallGeometry& w, double rho, double phi, double out[3]) {
+// A point of the face z + h phi = side * t/2 at radius rho, angle phi (screw angle 0).
+void sheet_point(const WallGeometry& w, double rho, double phi, double out[3], double side) {
   out[0] = rho * std::cos(phi);
   out[1] = rho * std::sin(phi);
-  out[2] = -w.lead_m * phi;
+  out[2] = -w.lead_m * phi + side * w.half_thickness_m;
 }
 
 // Unit normal of the helicoid z + h phi = 0 at (rho, phi), on the side of increasing z + h phi:
@@ -47,20 +47,32 @@ WallPoint flight_at(const WallGeometry& w, const double x[3], double screw_angle
   return flight_point(w, x[0], x[1], z, a);
 }
 
-// Brute-force distance from x to the flight mid-surface (rho in [0, r_tip], three sheets).
-double brute_mid_distance(const WallGeometry& w, const double x[3]) {
+// Brute-force distance from x to the flight surface: both faces (rho in [0, r_tip]) and the tip
+// cylinder between them, three sheets.
+double brute_distance(const WallGeometry& w, const double x[3]) {
   double best = 1e300;
+  const double theta = std::atan2(x[1], x[0]);
+  auto try_point = [&](const double p[3]) {
+    const double d2 = (x[0] - p[0]) * (x[0] - p[0]) + (x[1] - p[1]) * (x[1] - p[1]) +
+                      (x[2] - p[2]) * (x[2] - p[2]);
+    best = std::min(best, d2);
+  };
   for (int k = -1; k <= 1; ++k) {
-    for (int ir = 0; ir <= 400; ++ir) {
-      const double rho = w.tip_radius_m * ir / 400.0;
-      const double theta = std::atan2(x[1], x[0]);
-      for (int ip = -400; ip <= 400; ++ip) {
-        const double phi = theta + 0.8 * ip / 400.0;
-        const double p[3] = {rho * std::cos(phi), rho * std::sin(phi),
-                             -w.lead_m * phi + k * w.pitch_m};
-        double dz = x[2] - p[2];
-        const double d2 = (x[0] - p[0]) * (x[0] - p[0]) + (x[1] - p[1]) * (x[1] - p[1]) + dz * dz;
-        best = std::min(best, d2);
+    for (int ip = -400; ip <= 400; ++ip) {
+      const double phi = theta + 0.8 * ip / 400.0;
+      for (double side : {-1.0, 1.0}) {
+        for (int ir = 0; ir <= 400; ++ir) {
+          const double rho = w.tip_radius_m * ir / 400.0;
+          const double p[3] = {rho * std::cos(phi), rho * std::sin(phi),
+                               -w.lead_m * phi + side * w.half_thickness_m + k * w.pitch_m};
+          try_point(p);
+        }
+      }
+      for (int iz = 0; iz <= 20; ++iz) {
+        const double p[3] = {
+            w.tip_radius_m * std::cos(phi), w.tip_radius_m * std::sin(phi),
+            -w.lead_m * phi + w.half_thickness_m * (2.0 * iz / 20 - 1) + k * w.pitch_m};
+        try_point(p);
       }
     }
   }
@@ -85,70 +97,85 @@ TEST_CASE("Barrel and shaft gaps and normals are radial", "[dem][walls]") {
   CHECK(s.c[0] == Approx(0.6 * 2.75));
 }
 
-TEST_CASE("A point offset along the helicoid normal is at that distance from the mid-surface",
+TEST_CASE("A point offset along a face normal is at that distance from the flight",
           "[dem][walls]") {
   const WallGeometry w = walls();
   for (double rho : {3.0, 5.0, 7.5}) {
     for (double phi : {0.3, 2.0, -1.0}) {
-      for (double s : {0.55, 0.9, -0.7}) {
+      for (double s : {0.05, 0.4, -0.7}) {
+        const double side = s > 0 ? 1.0 : -1.0;
         double p[3], n[3];
-        sheet_point(w, rho, phi, p);
+        sheet_point(w, rho, phi, p, side);
         sheet_normal(w, rho, phi, n);
         const double x[3] = {p[0] + s * n[0], p[1] + s * n[1], p[2] + s * n[2]};
         const WallPoint q = flight_at(w, x);
         INFO("rho " << rho << " phi " << phi << " s " << s);
-        CHECK(q.gap == Approx(std::fabs(s) - w.half_thickness_m).margin(1e-12));
-        const double sign = s > 0 ? 1.0 : -1.0;
-        CHECK(q.n[0] == Approx(sign * n[0]).margin(1e-12));
-        CHECK(q.n[1] == Approx(sign * n[1]).margin(1e-12));
-        CHECK(q.n[2] == Approx(sign * n[2]).margin(1e-12));
+        CHECK(q.gap == Approx(std::fabs(s)).margin(1e-12));
+        CHECK(q.n[0] == Approx(side * n[0]).margin(1e-12));
+        CHECK(q.n[1] == Approx(side * n[1]).margin(1e-12));
+        CHECK(q.n[2] == Approx(side * n[2]).margin(1e-12));
         CHECK(q.rho == Approx(rho).margin(1e-12));
-        // The foot on the flight face is at half a thickness from the mid-surface point.
-        CHECK(q.c[0] == Approx(p[0] + sign * w.half_thickness_m * n[0]).margin(1e-12));
+        CHECK(q.c[0] == Approx(p[0]).margin(1e-12));
+        CHECK(q.c[1] == Approx(p[1]).margin(1e-12));
+        CHECK(std::remainder(q.c[2] - p[2], w.pitch_m) == Approx(0.0).margin(1e-12));
       }
     }
   }
+  // The face at radius r lies t/2 above the mid-surface axially: its normal distance from a point
+  // on the mid-surface is (t/2) cos(alpha) to first order, and the point is inside (negative gap).
+  const double x[3] = {5.0, 0.0, 0.0};
+  const WallPoint q = flight_at(w, x);
+  CHECK(q.gap < 0);
 }
 
 TEST_CASE("Flight distances are continuous across the periodic seam", "[dem][walls]") {
   const WallGeometry w = walls();
-  // Sheet point at phi = -0.05 has z = 0.05 h; offset downwards (s < 0) it crosses z = 0 and
-  // wraps to z near p.
+  // A point of the lower face at phi = 0.05 has z = -0.05 h - t/2 < 0; offset further down it wraps
+  // to z near p.
   double p[3], n[3];
-  sheet_point(w, 5.0, -0.05, p);
-  sheet_normal(w, 5.0, -0.05, n);
-  const double s = -0.8;
+  sheet_point(w, 5.0, 0.05, p, -1.0);
+  sheet_normal(w, 5.0, 0.05, n);
+  const double s = -0.3;
   const double x[3] = {p[0] + s * n[0], p[1] + s * n[1], p[2] + s * n[2]};
   REQUIRE(x[2] < 0);
   const double wrapped[3] = {x[0], x[1], x[2] + w.pitch_m};
   const WallPoint q = flight_at(w, wrapped);
-  CHECK(q.gap == Approx(0.8 - 0.5).margin(1e-12));
+  CHECK(q.gap == Approx(0.3).margin(1e-12));
   CHECK(q.n[2] == Approx(-n[2]).margin(1e-12));
   CHECK(q.a < 0);  // below the sheet: it is the leading flight for this point
-  // The same point one pitch up gives the same answer.
   const double up[3] = {x[0], x[1], x[2] + 2 * w.pitch_m};
   CHECK(flight_at(w, up).gap == Approx(q.gap).margin(1e-12));
 }
 
-TEST_CASE("Beyond the flight tip the nearest point is on the rounded edge", "[dem][walls]") {
+TEST_CASE("Beyond the flight tip the nearest point is on the tip or its edge", "[dem][walls]") {
   const WallGeometry w = walls();
-  // Radially outwards from the tip helix point at phi: the tip helix is the nearest curve, so the
-  // distance to the mid-surface edge is the radial offset and the normal is e_r.
   const double phi = 0.7, off = 0.08;
   const double r = w.tip_radius_m + off;
-  const double x[3] = {r * std::cos(phi), r * std::sin(phi), -w.lead_m * phi + w.pitch_m};
-  const WallPoint q = flight_at(w, x);
-  CHECK(q.rho == Approx(w.tip_radius_m));
-  CHECK(q.gap == Approx(off - w.half_thickness_m).margin(1e-12));
-  CHECK(q.n[0] == Approx(std::cos(phi)).margin(1e-12));
-  CHECK(q.n[1] == Approx(std::sin(phi)).margin(1e-12));
-  CHECK(q.n[2] == Approx(0.0).margin(1e-12));
+  {
+    // At the mid-height of the flight: the tip cylinder, gap r - r_tip, normal e_r.
+    const double x[3] = {r * std::cos(phi), r * std::sin(phi), -w.lead_m * phi + w.pitch_m};
+    const WallPoint q = flight_at(w, x);
+    CHECK(q.rho == Approx(w.tip_radius_m));
+    CHECK(q.gap == Approx(off).margin(1e-12));
+    CHECK(q.n[0] == Approx(std::cos(phi)).margin(1e-12));
+    CHECK(q.n[1] == Approx(std::sin(phi)).margin(1e-12));
+    CHECK(q.n[2] == Approx(0.0).margin(1e-12));
+  }
+  {
+    // Radially outwards from the upper edge helix at phi: that edge is nearest, at distance off.
+    const double x[3] = {r * std::cos(phi), r * std::sin(phi),
+                         -w.lead_m * phi + w.half_thickness_m + w.pitch_m};
+    const WallPoint q = flight_at(w, x);
+    CHECK(q.gap == Approx(off).margin(1e-12));
+    CHECK(q.n[0] == Approx(std::cos(phi)).margin(1e-9));
+    CHECK(q.n[2] == Approx(0.0).margin(1e-9));
+  }
 }
 
 TEST_CASE("Turning the screw by Theta turns the flight", "[dem][walls]") {
   const WallGeometry w = walls();
   double p[3], n[3];
-  sheet_point(w, 4.0, 1.0, p);
+  sheet_point(w, 4.0, 1.0, p, 1.0);
   sheet_normal(w, 4.0, 1.0, n);
   const double x[3] = {p[0] + 0.7 * n[0], p[1] + 0.7 * n[1], p[2] + 0.7 * n[2]};
   const WallPoint q0 = flight_at(w, x);
@@ -167,12 +194,12 @@ TEST_CASE("Flight distances agree with a brute-force search", "[dem][walls]") {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> ur(3.0, 8.0), ut(-kPi, kPi), uz(0.0, 16.0);
   int checked = 0;
-  for (int k = 0; k < 12; ++k) {
+  for (int k = 0; k < 16; ++k) {
     const double r = ur(rng), t = ut(rng), z = uz(rng);
     const double x[3] = {r * std::cos(t), r * std::sin(t), z};
     const WallPoint q = flight_at(w, x);
     if (q.gap > 2.0) continue;  // the search grid only covers nearby feet
-    const double brute = brute_mid_distance(w, x) - w.half_thickness_m;
+    const double brute = brute_distance(w, x);
     INFO("r " << r << " theta " << t << " z " << z);
     CHECK(q.gap <= brute + 1e-9);                // exact is never worse than the grid
     CHECK(q.gap == Approx(brute).margin(2e-3));  // grid spacing ~ 0.02 in rho and angle

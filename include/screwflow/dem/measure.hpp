@@ -55,9 +55,9 @@ struct MeasureOptions {
 // One radial bin of the (theta- and z-averaged) fields, time-averaged over the samples.
 struct RadialBin {
   double r_m = 0;  // bin centre
-  double solid_fraction =
-      0;               // particle volume (counted by centre) / bin volume not occupied by the
-                       // flight (time average: the flight occupies 2 pi t int sqrt(r^2+h^2) dr)
+  // Particle volume (counted by centre) / bin volume not occupied by the flight (time average: a
+  // flight of axial thickness t takes pi t (r2^2 - r1^2) of an annulus r1..r2 <= r_tip per pitch).
+  double solid_fraction = 0;
   double v_r_m_s = 0;  // mass-weighted mean velocities, cylindrical components, lab frame
   double v_theta_m_s = 0;
   double v_z_m_s = 0;
