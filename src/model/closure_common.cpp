@@ -46,6 +46,24 @@ double start_phi(const CaseSpec& c, double phi_ub) {
   return 0.5 * phi_ub;
 }
 
+void start_isotropic(const CaseSpec& c, PlugNlp& nlp) {
+  const ClosedForm cf = isotropic_coefficients(c.geometry, c.friction, PushShape::uniform);
+  const auto phi = solve_closed_form(cf.k, cf.m);
+  if (!phi || !(*phi > 0) || !(*phi < nlp.x_upper[0])) return;
+  const PressureMoments m =
+      isotropic_moments(c.geometry, c.friction, PushShape::uniform, 1.0, *phi);
+  const double H = c.geometry.gap_m();
+  const double lambda = m.plw0 / H, q = (m.ptw0 - m.plw0) / H;
+  const int N = nlp.nodes();
+  nlp.x_start[0] = *phi;
+  for (int i = 0; i < N; ++i) {
+    nlp.x_start[1 + i] = nlp.x_start[1 + N + i] = 1.0;
+    nlp.x_start[1 + 2 * N + i] = lambda;
+    nlp.x_start[1 + 3 * N + i] = lambda + q;
+  }
+  nlp.good_start = true;
+}
+
 std::optional<std::string> stick_reason(const CaseSpec& c, double phi_ub) {
   if (!(c.friction.barrel > 0))
     return std::string("no barrel friction: the plug co-rotates with the screw (stick)");

@@ -31,6 +31,10 @@ double bound_radius_m(const Geometry& g, const Friction& f);
 // A starting plug angle inside (0, phi_UB): the isotropic closed form when it has a root.
 double start_phi(const CaseSpec& c, double phi_ub);
 
+// Starts the NLP from the isotropic field with a uniform push at its closed-form angle (feasible
+// for (Fz) and the exact relation) when that closure has a root; marks the start as good.
+void start_isotropic(const CaseSpec& c, PlugNlp& nlp);
+
 // Why the plug cannot move before any solve (no barrel friction, self-locking flights), or nullopt.
 std::optional<std::string> stick_reason(const CaseSpec& c, double phi_ub);
 

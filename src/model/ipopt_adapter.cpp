@@ -214,6 +214,10 @@ NlpSolution IpoptSolver::solve(const Nlp& nlp) {
     return out;
   }
   Impl& im = *impl_;
+  if (!im.app->Options()->SetNumericValue("mu_init", nlp.good_start ? 1e-3 : 0.1)) {
+    out.message = "Ipopt rejected the option mu_init";
+    return out;
+  }
   im.tnlp->bind(nlp, out);
   Ipopt::ApplicationReturnStatus s = Ipopt::Internal_Error;
   try {

@@ -12,8 +12,9 @@ void solve_least_squares(const CaseSpec& c, SolveResult& r) {
   const double phi_ub = phi_upper_bound_rad(c.geometry, c.friction);
   if (auto why = stick_reason(c, phi_ub)) return set_stick(r, *why);
   const PressureProfiles prior = case_prior(c);
-  const PlugNlp nlp(c.geometry, c.friction, c.model.nodes, PlugObjective::least_squares, prior,
-                    start_phi(c, phi_ub));
+  PlugNlp nlp(c.geometry, c.friction, c.model.nodes, PlugObjective::least_squares, prior,
+              start_phi(c, phi_ub));
+  if (c.model.prior_path.empty()) start_isotropic(c, nlp);
   const NlpSolution s = thread_ipopt_solver().solve(nlp);
   r.solver.message = describe(s);
   const std::string what =

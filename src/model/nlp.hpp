@@ -27,6 +27,9 @@ class Nlp {
   int n = 0;  // variables
   int m = 0;  // constraints
   std::vector<double> x_lower, x_upper, g_lower, g_upper, x_start;
+  // True when x_start is believed close to the solution: the solver may then start with a small
+  // barrier parameter (Ipopt mu_init 1e-3 instead of 0.1), which saves a few iterations.
+  bool good_start = false;
   Sparsity jacobian;  // of g, (constraint, variable)
   Sparsity hessian;   // lower triangle (row >= col) of the Lagrangian's Hessian
 

@@ -71,8 +71,8 @@ class PlugNlp : public Nlp {
   double form_dphi_dp(const MomentForm& f, double sn, double cs, int j) const;
   double ls_value(const double* x) const;
 
-  Geometry g_;    // scaled: r_b = 1
-  double rb_si_;  // the length scale
+  Geometry g_;                          // scaled: r_b = 1
+  double rb_si_;                        // the length scale
   std::vector<double> zeta_si_, r_si_;  // the grids, m
   int nodes_;
   PlugObjective objective_;

@@ -1,0 +1,96 @@
+// bench_solve: median time per solve() of each closure over a grid of cases (p/d 0.25 ... 6,
+// frictions 0.1 ... 0.8, three shaft ratios), N = 41 nodes. Prints wall-clock and thread-CPU
+// medians; on a shared machine the CPU time is the fairer figure. One thread; the Ipopt application
+// is created by the first solve (not timed) and reused by every later one.
+//
+//   bench_solve [repeats=3]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "screwflow/solve.hpp"
+
+using namespace screwflow;
+
+namespace {
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+std::vector<CaseSpec> cases() {
+  std::vector<CaseSpec> out;
+  for (double pd : {0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0})
+    for (double rs : {0.0, 13.0 / 38.0, 0.6})
+      for (double mub : {0.3, 0.5, 0.8})
+        for (double muw : {0.1, 0.3})
+          for (double mus : {0.1, 0.3}) {
+            CaseSpec c;
+            c.name = "bench";
+            c.geometry = Geometry{0.019, 0.019 * rs, 0.038 * pd, 0, 0};
+            c.material = {0.6, 2500};
+            c.friction = {mub, mus, muw};
+            c.operation.speed_rad_s = 2 * kPi;
+            c.model.nodes = 41;
+            out.push_back(c);
+          }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
+  const std::vector<CaseSpec> all = cases();
+  {
+    CaseSpec warm = all.front();
+    warm.model.closure = Closure::least_squares;
+    (void)solve(warm);  // creates this thread's Ipopt application
+  }
+  fmt::print("bench_solve: {} cases x {} repeats, N = 41, one thread\n", all.size(), repeats);
+  fmt::print("{:<14} {:>12} {:>12} {:>12} {:>8} {:>10} {:>8}\n", "closure", "median wall",
+             "median cpu", "p90 cpu", "iters", "converged", "stick");
+  for (Closure cl : {Closure::frictionless, Closure::isotropic, Closure::darnell_mol,
+                     Closure::least_squares, Closure::bounds, Closure::paper}) {
+    std::vector<double> wall, cpu, iters;
+    int converged = 0, stick = 0;
+    for (int rep = 0; rep < repeats; ++rep)
+      for (CaseSpec c : all) {
+        c.model.closure = cl;
+        const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = thread_cpu_s();
+        const SolveResult r = solve(c);
+        cpu.push_back(thread_cpu_s() - c0);
+        wall.push_back(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        if (rep == 0) {
+          iters.push_back(r.solver.iterations);
+          converged += r.status == Status::converged;
+          stick += r.status == Status::stick;
+        }
+      }
+    fmt::print("{:<14} {:>9.4f} ms {:>9.4f} ms {:>9.4f} ms {:>8.1f} {:>10} {:>8}\n", to_string(cl),
+               1e3 * median(wall), 1e3 * median(cpu), 1e3 * percentile(cpu, 0.9), median(iters),
+               converged, stick);
+  }
+  return 0;
+}
