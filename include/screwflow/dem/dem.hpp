@@ -7,7 +7,6 @@
 // walls are defined in src/dem/contact.hpp and src/dem/walls.hpp; every measured quantity in
 // screwflow/dem/measure.hpp.
 
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -72,8 +71,7 @@ struct RunOptions {
   double checkpoint_every_s = 120;  // wall-clock seconds between periodic checkpoints (<= 0: never)
   long long stop_after_steps = -1;  // stop (as if interrupted, with a checkpoint) after this many
                                     // steps in total; -1: run to the end. For tests of --resume.
-  const std::atomic<bool>* stop_requested =
-      nullptr;                                    // set by a signal handler: checkpoint and return
+  std::function<bool()> stop_requested;           // polled every step: true = checkpoint, return
   std::function<void(const Progress&)> progress;  // called about once a second
 };
 

@@ -1,0 +1,430 @@
+// run_dem(): filling, rotation and measurement of one pitch, with checkpoints (see dem.hpp).
+//
+// Phases, by the global step index k (steps done so far):
+//   grow     [0, G)            radius scale s0 -> 1 linearly, no gravity, screw at rest
+//   settle   [G, G + S)        full size; gravity on if dem.gravity; screw at rest
+//   startup  next dem.turns_startup * n_turn steps, the screw turning at omega
+//   average  next dem.turns_average * n_turn steps, sampled every n_turn / 200 steps
+// with G = 100 and S = 50 contact times, n_turn = ceil(2 pi / (omega dt0)) and the time step
+// reduced to dt = 2 pi / (omega n_turn) <= dt0 so that a turn is a whole number of steps.
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "dem/fill.hpp"
+#include "dem/system.hpp"
+#include "dem/version.hpp"
+#include "screwflow/atomic_file.hpp"
+#include "screwflow/case_io.hpp"
+#include "screwflow/dem/dem.hpp"
+
+namespace screwflow::dem {
+
+const char* to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::completed:
+      return "completed";
+    case RunStatus::interrupted:
+      return "interrupted";
+    case RunStatus::failed:
+      return "failed";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr char kMagic[8] = {'S', 'F', 'D', 'E', 'M', 'C', 'K', '1'};
+constexpr double kMaxOverlapRatio = 0.2;  // overlap / smaller diameter that counts as a blow-up
+
+using Clock = std::chrono::steady_clock;
+
+struct Schedule {
+  long long grow = 0, settle = 0, startup = 0, average = 0;
+  long long steps_per_turn = 0;
+  long long sample_every = 1;
+  long long samples = 0;
+  int blocks = 1;
+  long long total() const { return grow + settle + startup + average; }
+  long long rotation_start() const { return grow + settle; }
+  long long average_start() const { return grow + settle + startup; }
+  const char* phase(long long k) const {
+    if (k < grow) return "grow";
+    if (k < rotation_start()) return "settle";
+    if (k < average_start()) return "startup";
+    return "average";
+  }
+};
+
+void write_vtk(const System& s, const std::string& path) {
+  std::string out;
+  out.reserve(static_cast<std::size_t>(s.size()) * 120 + 256);
+  char buf[256];
+  out += "# vtk DataFile Version 3.0\nscrewflow dem particles\nASCII\nDATASET POLYDATA\n";
+  std::snprintf(buf, sizeof buf, "POINTS %d double\n", s.size());
+  out += buf;
+  for (int i = 0; i < s.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", s.pos(i)[0], s.pos(i)[1], s.pos(i)[2]);
+    out += buf;
+  }
+  std::snprintf(buf, sizeof buf, "VERTICES %d %d\n", s.size(), 2 * s.size());
+  out += buf;
+  for (int i = 0; i < s.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "1 %d\n", i);
+    out += buf;
+  }
+  std::snprintf(buf, sizeof buf, "POINT_DATA %d\nSCALARS radius double 1\nLOOKUP_TABLE default\n",
+                s.size());
+  out += buf;
+  for (int i = 0; i < s.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g\n", s.radius(i));
+    out += buf;
+  }
+  out += "VECTORS velocity double\n";
+  for (int i = 0; i < s.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", s.vel(i)[0], s.vel(i)[1], s.vel(i)[2]);
+    out += buf;
+  }
+  write_file_atomic(path, out);
+}
+
+void append(std::vector<unsigned char>& out, const void* data, std::size_t n) {
+  const std::size_t o = out.size();
+  out.resize(o + n);
+  if (n > 0) std::memcpy(out.data() + o, data, n);
+}
+template <class T>
+void put(std::vector<unsigned char>& out, const T& v) {
+  append(out, &v, sizeof(T));
+}
+template <class T>
+void get(const unsigned char*& p, const unsigned char* end, T& v) {
+  if (end - p < static_cast<std::ptrdiff_t>(sizeof(T)))
+    throw std::runtime_error("checkpoint is truncated");
+  std::memcpy(&v, p, sizeof(T));
+  p += sizeof(T);
+}
+
+struct CheckpointHeader {
+  std::uint64_t hash = 0;
+  std::int64_t step = 0;
+  std::int32_t threads = 0;
+  double wall_seconds = 0;
+  std::int64_t samples_taken = 0;
+};
+
+void save_checkpoint(const std::string& path, const CheckpointHeader& h, const System& s,
+                     const Measurement& m) {
+  std::vector<unsigned char> out;
+  append(out, kMagic, 8);
+  put(out, kCheckpointVersion);
+  put(out, h.hash);
+  put(out, h.step);
+  put(out, h.threads);
+  put(out, h.wall_seconds);
+  put(out, h.samples_taken);
+  s.save(out);
+  const std::vector<double> ms = m.state();
+  put(out, static_cast<std::uint64_t>(ms.size()));
+  append(out, ms.data(), ms.size() * sizeof(double));
+  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(out.data()), out.size()));
+}
+
+std::vector<unsigned char> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+DemResult run_dem(const CaseSpec& c, const RunOptions& opt) {
+  const auto t_start = Clock::now();
+  validate_case(c);
+  DemResult res;
+  res.contact = contact_parameters(c);
+  res.case_hash = case_hash(c);
+  const ContactParameters& k = res.contact;
+  const Geometry& g = c.geometry;
+  const double omega = c.operation.speed_rad_s;
+  if (!(omega > 0))
+    throw InputError(c.source, "operation.speed", std::to_string(omega), "must be > 0 for the DEM");
+
+  int threads = opt.threads > 0 ? opt.threads : c.dem.threads;
+  if (threads <= 0) threads = omp_get_max_threads();
+  threads = std::max(1, threads);
+
+  // Time step: a whole number of steps per turn.
+  Schedule sch;
+  sch.steps_per_turn = static_cast<long long>(std::ceil(2.0 * kPi / (omega * k.time_step_s)));
+  const double dt = 2.0 * kPi / (omega * static_cast<double>(sch.steps_per_turn));
+  const long long tc_steps = std::max(1LL, std::llround(k.contact_time_s / dt));
+  sch.grow = 100 * tc_steps;
+  sch.settle = 50 * tc_steps;
+  sch.startup = c.dem.turns_startup * sch.steps_per_turn;
+  sch.average = c.dem.turns_average * sch.steps_per_turn;
+  sch.sample_every = std::max(1LL, sch.steps_per_turn / 200);
+  sch.samples = sch.average / sch.sample_every;
+  sch.blocks = std::max(2, 4 * c.dem.turns_average);
+  res.steps_per_turn = sch.steps_per_turn;
+
+  const WallGeometry w = wall_geometry(g);
+  if (g.pitch_m < g.flight_thickness_m + 3.0 * c.dem.particle_diameter_m)
+    throw InputError(c.source, "geometry.pitch", std::to_string(g.pitch_m),
+                     "must exceed the flight thickness plus 3 particle diameters for the DEM");
+  const FillPlan plan = plan_fill(c, w);
+
+  SystemConfig cfg;
+  cfg.walls = w;
+  cfg.omega_rad_s = omega;
+  auto law = [&](double mu) {
+    ContactLaw l;
+    l.kn = k.normal_stiffness_n_m;
+    l.kt = k.tangential_stiffness_n_m;
+    l.gn = k.normal_damping_n_s_m;
+    l.gt = k.tangential_damping_n_s_m;
+    l.mu = mu;
+    return l;
+  };
+  cfg.pair = law(k.particle_friction);
+  cfg.barrel_law = law(k.barrel_friction);
+  cfg.shaft_law = law(k.shaft_friction);
+  cfg.flight_law = law(k.flight_friction);
+  cfg.dt_s = dt;
+  cfg.skin_m = 0.15 * c.dem.particle_diameter_m;
+  cfg.max_radius_m = 0.5 * plan.max_diameter_m;
+  cfg.threads = threads;
+  System sys(cfg);
+  const double rho = c.material.particle_density_kg_m3;
+  Rng vrng(c.dem.seed ^ 0xD1B54A32D192ED03ull);
+  const double v_jitter = 1e-3 * c.dem.particle_diameter_m / k.contact_time_s;
+  for (std::size_t i = 0; i < plan.x.size(); ++i) {
+    const double dd = plan.diameter_m[i];
+    const int id =
+        sys.add_particle(plan.x[i], plan.y[i], plan.z[i], 0.5 * dd, rho * kPi * dd * dd * dd / 6.0);
+    const double v[3] = {v_jitter * (2 * vrng.uniform() - 1), v_jitter * (2 * vrng.uniform() - 1),
+                         v_jitter * (2 * vrng.uniform() - 1)};
+    const double wz[3] = {0, 0, 0};
+    sys.set_velocity(id, v, wz);
+  }
+  const double s0 = plan.start_scale;
+  sys.set_radius_scale(s0);
+  sys.prepare();
+
+  MeasureOptions mo;
+  mo.radial_bins = c.dem.radial_bins;
+  mo.azimuthal_bins = c.dem.azimuthal_bins;
+  mo.axial_wall_bins =
+      std::clamp(static_cast<int>(std::lround(g.pitch_m / c.dem.particle_diameter_m)), 4, 400);
+  mo.blocks = sch.blocks;
+  mo.speed_rad_s = omega;
+  Measurement meas(g, mo);
+
+  long long k0 = 0;
+  double prior_wall_s = 0;
+  long long samples_taken = 0;
+  if (!opt.resume_from.empty()) {
+    std::string path = opt.resume_from;
+    if (std::filesystem::is_directory(path)) path += "/checkpoint.bin";
+    const std::vector<unsigned char> bytes = read_bytes(path);
+    const unsigned char* p = bytes.data();
+    const unsigned char* end = p + bytes.size();
+    if (bytes.size() < 8 || std::memcmp(p, kMagic, 8) != 0)
+      throw InputError(path, "checkpoint", "", "is not a screwflow dem checkpoint");
+    p += 8;
+    std::uint32_t version = 0;
+    get(p, end, version);
+    if (version != kCheckpointVersion)
+      throw InputError(
+          path, "checkpoint", std::to_string(version),
+          "was written by another version (" + std::to_string(kCheckpointVersion) + " expected)");
+    CheckpointHeader h;
+    get(p, end, h.hash);
+    if (h.hash != res.case_hash)
+      throw InputError(path, "checkpoint", "", "belongs to another case (the case hash differs)");
+    get(p, end, h.step);
+    get(p, end, h.threads);
+    get(p, end, h.wall_seconds);
+    get(p, end, h.samples_taken);
+    sys.restore(p, end);
+    std::uint64_t n = 0;
+    get(p, end, n);
+    if (static_cast<std::uint64_t>(end - p) != n * sizeof(double))
+      throw std::runtime_error(path + ": checkpoint is truncated");
+    std::vector<double> ms(n);
+    std::memcpy(ms.data(), p, n * sizeof(double));
+    meas.restore(ms);
+    k0 = h.step;
+    prior_wall_s = h.wall_seconds;
+    samples_taken = h.samples_taken;
+  }
+
+  const bool files = !opt.output_dir.empty();
+  if (files) ensure_writable_directory(opt.output_dir);
+  if (files && opt.vtk_every > 0) ensure_writable_directory(opt.output_dir + "/vtk");
+  const std::string ck_path = files ? opt.output_dir + "/checkpoint.bin" : "";
+
+  const double gmag = c.dem.gravity ? c.dem.gravity_m_s2 : 0.0;
+  double total_mass = 0;
+  for (int i = 0; i < sys.size(); ++i) total_mass += sys.mass(i);
+  const double ke_ref = 0.5 * total_mass * std::pow(omega * g.barrel_radius_m, 2) +
+                        total_mass * gmag * g.barrel_radius_m;
+
+  auto elapsed = [&]() { return std::chrono::duration<double>(Clock::now() - t_start).count(); };
+  auto checkpoint = [&](long long step) {
+    if (!files) return;
+    CheckpointHeader h;
+    h.hash = res.case_hash;
+    h.step = step;
+    h.threads = threads;
+    h.wall_seconds = prior_wall_s + elapsed();
+    h.samples_taken = samples_taken;
+    save_checkpoint(ck_path, h, sys, meas);
+  };
+
+  const long long total = sch.total();
+  auto last_progress = Clock::now();
+  auto last_checkpoint = Clock::now();
+  const auto t_loop = Clock::now();
+  std::vector<double> xbuf(3);
+  res.summary.status = "completed";
+  long long kk = k0;
+  for (; kk < total; ++kk) {
+    // State of this step from its index alone (so that a resumed run does the same).
+    if (kk < sch.grow) {
+      sys.set_radius_scale(s0 + (1.0 - s0) * static_cast<double>(kk + 1) /
+                                    static_cast<double>(sch.grow));
+      sys.set_gravity(0, 0, 0);
+    } else {
+      sys.set_radius_scale(1.0);
+      sys.set_gravity(0, -gmag, 0);
+    }
+    sys.set_rotating(kk >= sch.rotation_start());
+    const long long ka = kk - sch.average_start();
+    const bool record =
+        ka >= 0 && (ka + 1) % sch.sample_every == 0 && (ka + 1) / sch.sample_every <= sch.samples;
+    sys.step(record);
+
+    if (record) {
+      const int block = static_cast<int>(samples_taken * sch.blocks / std::max(1LL, sch.samples));
+      meas.begin_sample(sys.screw_angle_rad(), std::min(block, sch.blocks - 1));
+      for (int i = 0; i < sys.size(); ++i)
+        meas.add_particle(sys.pos(i), sys.vel(i), sys.radius(i), sys.mass(i));
+      for (int i = 0; i < sys.size(); ++i) {
+        for (int q = sys.list_begin(i); q < sys.list_end(i); ++q) {
+          const double* f = sys.pair_force(q);
+          if (f[0] == 0 && f[1] == 0 && f[2] == 0) continue;
+          meas.add_pair_contact(sys.pos(i), sys.pos(sys.list_partner(q)), f);
+        }
+        for (int side = 0; side < 2; ++side) {
+          const WallRecord& r = sys.wall_records()[2 * static_cast<std::size_t>(i) + side];
+          if (r.surface < 0) continue;
+          meas.add_wall_contact(static_cast<Surface>(r.surface), sys.pos(i), r.c, r.f, r.slip);
+        }
+      }
+      meas.end_sample();
+      ++samples_taken;
+    }
+
+    // Blow-up detection.
+    const StepDiagnostics dg = sys.diagnostics();
+    std::string failure;
+    if (dg.max_overlap_ratio > kMaxOverlapRatio) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "overlap of %.3g diameters (limit %.2g): the time step or stiffness is unsafe",
+                    dg.max_overlap_ratio, kMaxOverlapRatio);
+      failure = buf;
+    } else if (dg.escaped > 0) {
+      failure = std::to_string(dg.escaped) + " particle centre(s) outside the free space";
+      res.escaped = dg.escaped;
+    } else if ((kk + 1) % 500 == 0) {
+      const double ke = sys.kinetic_energy();
+      if (!std::isfinite(ke) || ke > 100.0 * ke_ref + 1e-300) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "kinetic energy %.3g J exceeds 100 times the scale %.3g J",
+                      ke, ke_ref);
+        failure = buf;
+      }
+    }
+    if (kk >= sch.rotation_start())
+      res.max_overlap_ratio = std::max(res.max_overlap_ratio, dg.max_overlap_ratio);
+    if (!failure.empty()) {
+      res.status = RunStatus::failed;
+      res.message = "step " + std::to_string(kk + 1) + " (" + sch.phase(kk) + "): " + failure;
+      ++kk;
+      break;
+    }
+
+    if (files && opt.vtk_every > 0 && (kk + 1) % opt.vtk_every == 0) {
+      char name[64];
+      std::snprintf(name, sizeof name, "/vtk/particles_%09lld.vtk", kk + 1);
+      write_vtk(sys, opt.output_dir + name);
+    }
+    const auto now = Clock::now();
+    if (opt.progress && std::chrono::duration<double>(now - last_progress).count() >= 1.0) {
+      last_progress = now;
+      Progress pr;
+      pr.phase = sch.phase(kk);
+      pr.step = kk + 1;
+      pr.total_steps = total;
+      pr.elapsed_s = elapsed();
+      const double loop_s = std::chrono::duration<double>(now - t_loop).count();
+      const double done = static_cast<double>(kk + 1 - k0);
+      pr.eta_s = loop_s / done * static_cast<double>(total - kk - 1);
+      pr.particle_steps_per_second = done * sys.size() / std::max(loop_s, 1e-9);
+      opt.progress(pr);
+    }
+    const bool stop_now =
+        (opt.stop_requested && opt.stop_requested()) ||
+        (opt.stop_after_steps >= 0 && kk + 1 >= opt.stop_after_steps && kk + 1 < total);
+    if (stop_now) {
+      checkpoint(kk + 1);
+      res.status = RunStatus::interrupted;
+      res.message = "stopped at step " + std::to_string(kk + 1) + " of " + std::to_string(total) +
+                    (files ? "; checkpoint " + ck_path : "");
+      ++kk;
+      break;
+    }
+    if (files && opt.checkpoint_every_s > 0 &&
+        std::chrono::duration<double>(now - last_checkpoint).count() >= opt.checkpoint_every_s) {
+      checkpoint(kk + 1);
+      last_checkpoint = Clock::now();
+    }
+  }
+
+  const double loop_s = std::chrono::duration<double>(Clock::now() - t_loop).count();
+  res.simulated_time_s = static_cast<double>(kk) * dt;
+  res.fields = meas.result();
+  DemSummary& s = res.summary;
+  fill_summary(s, c);
+  fill_summary(s, res.fields);
+  s.status = to_string(res.status);
+  s.message = res.message;
+  s.particles = sys.size();
+  s.steps = kk;
+  s.time_step_s = dt;
+  s.threads = threads;
+  s.wall_seconds = prior_wall_s + elapsed();
+  s.particle_steps_per_second =
+      loop_s > 0 ? static_cast<double>(kk - k0) * sys.size() / loop_s : 0.0;
+  // The fill's solid fraction is the target by construction; report the measured one when sampled.
+  if (res.fields.samples == 0) s.solid_fraction = c.dem.solid_fraction_target;
+  return res;
+}
+
+void write_dem_outputs(const DemResult& r, const std::string& dir) {
+  write_dem_files(dir, r.summary, r.fields);
+}
+
+}  // namespace screwflow::dem
