@@ -153,3 +153,14 @@ void write_sweep_plot(const std::vector<SweepPoint>& points, const SweepSpec& sp
 std::string plot_terminal_for(const std::string& path);
 
 }  // namespace screwflow::design
+
+namespace screwflow::design {
+
+// solve(), made safe to call from several threads at once. The closures solved by Ipopt
+// (least_squares, bounds, paper) go through MUMPS, whose Debian build (libdmumps_seq 5.5) keeps
+// Fortran module state and crashes when two factorizations run concurrently (seen in
+// dmumps_load_update with 2 OpenMP threads). Those solves are therefore serialised by one mutex;
+// the closed forms run in parallel. Used by run_sweep() and the grid stage of optimize().
+SolveResult solve_thread_safe(const CaseSpec& c);
+
+}  // namespace screwflow::design

@@ -82,7 +82,7 @@ class Problem {
     Evaluation e;
     SolveResult r;
     try {
-      r = solve(case_at(x));
+      r = solve_thread_safe(case_at(x));
     } catch (const std::exception&) {
       e.violation = constraint_count();
       return e;
@@ -302,7 +302,7 @@ OptimizeResult optimize(const CaseSpec& base, const OptimizeOptions& o) {
   // Bad input surfaces here, before any search: both corners must make a valid case, and the
   // base case must be solvable in principle (solve() rejects e.g. all-zero friction).
   (void)p.case_at(ub.data());
-  (void)solve(p.case_at(lb.data()));
+  (void)solve_thread_safe(p.case_at(lb.data()));
 
   OptimizeResult out;
   Incumbent best;
@@ -394,7 +394,7 @@ OptimizeResult optimize(const CaseSpec& base, const OptimizeOptions& o) {
   // feasible one), re-solved for its full result.
   for (std::size_t i = 0; i < n; ++i) out.optimum.emplace_back(o.variables[i].key, best.x[i]);
   out.best_case = p.case_at(best.x.data());
-  out.best = solve(out.best_case);
+  out.best = solve_thread_safe(out.best_case);
   out.evaluations = p.evaluations() + 1;
   const bool have_p = base.operation.barrel_pressure_pa.has_value();
   out.objective_unit = objective_unit(o.objective, have_p);

@@ -66,7 +66,8 @@ std::vector<SweepPoint> run_sweep(const CaseSpec& base, const SweepSpec& spec) {
 #pragma omp parallel for schedule(dynamic, 1)
   for (long i = 0; i < n; ++i) {
     try {
-      points[static_cast<std::size_t>(i)].result = solve(points[static_cast<std::size_t>(i)].spec);
+      points[static_cast<std::size_t>(i)].result =
+          solve_thread_safe(points[static_cast<std::size_t>(i)].spec);
     } catch (...) {
       errors[static_cast<std::size_t>(i)] = std::current_exception();
     }
