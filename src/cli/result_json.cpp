@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "screwflow/balances.hpp"
+
 namespace screwflow::cli {
 
 namespace {
@@ -66,6 +68,16 @@ nlohmann::json result_json(const CaseSpec& c, const SolveResult& r) {
   const auto& res = r.residuals;
   j["residuals"] = {{"Fr", res.fr}, {"Ft", res.ft}, {"Fz", res.fz},      {"Tr", res.tr},
                     {"Tt", res.tt}, {"Tz", res.tz}, {"exact", res.exact}};
+  // Which form the residuals are of: the paper closure reports the printed balances; every other
+  // closure the corrected ones, whose (Fr), (Ft), (Tr), (Tt) define the side-face resultants below.
+  j["balances"] =
+      to_string(r.closure == Closure::paper ? BalanceForm::paper : BalanceForm::corrected);
+  j["phi_b_upper_bound_deg"] = phi_upper_bound_rad(c.geometry, c.friction) * kDeg;
+  if (r.status == Status::converged || r.status == Status::infeasible) {
+    const SideResultants sr = side_resultants(c.geometry, c.friction, r.phi_b_rad, r.moments);
+    j["side_resultants"] = {
+        {"Pbar", sr.pbar}, {"Zbar", sr.zbar}, {"Sr00", sr.sr00}, {"Sr01_plus_Sz10", sr.sr01_sz10}};
+  }
   const auto& m = r.moments;
   j["moments"] = {{"Pb0", m.pb0},   {"Pb1", m.pb1},   {"Ps0", m.ps0},   {"Ps1", m.ps1},
                   {"Plw0", m.plw0}, {"Plw1", m.plw1}, {"Plw2", m.plw2}, {"Ptw0", m.ptw0},

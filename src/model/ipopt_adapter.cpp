@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <mutex>
 #include <string>
 
 #include "model/nlp.hpp"
@@ -221,6 +222,11 @@ NlpSolution IpoptSolver::solve(const Nlp& nlp) {
   im.tnlp->bind(nlp, out);
   Ipopt::ApplicationReturnStatus s = Ipopt::Internal_Error;
   try {
+    // MUMPS (the only linear solver linked) keeps Fortran module state and is not thread-safe;
+    // Ipopt 3.11 does not guard it (3.14 added a mutex). Solves are serialised process-wide, so
+    // solve() may be called from several threads (e.g. OpenMP sweeps) safely.
+    static std::mutex mumps_mutex;
+    const std::lock_guard<std::mutex> lock(mumps_mutex);
     s = im.app->OptimizeTNLP(Ipopt::GetRawPtr(im.tnlp));
   } catch (const std::exception& e) {
     out.status = NlpStatus::failed;

@@ -63,7 +63,9 @@ struct NlpOptions {
 };
 
 // Solves Nlp problems with one Ipopt application, created and initialised once (banner off, no
-// ipopt.opt read, print level 0) and reused for every solve. Not thread-safe: use one per thread.
+// ipopt.opt read, print level 0, no console output at all) and reused for every solve. One object
+// per thread (thread_ipopt_solver()); the solves themselves are serialised process-wide because
+// MUMPS is not thread-safe.
 class IpoptSolver {
  public:
   explicit IpoptSolver(const NlpOptions& options = {});
