@@ -21,11 +21,11 @@ namespace {
 // The root of df/dx = 0 in [lo, hi] (f unimodal there) by bisection on the sign of a central
 // difference with step dx.
 double stationary_point(const std::function<double(double)>& f, double lo, double hi,
-                        double dx = 1e-5) {
+                        double dx = 1e-5, double tol = 1e-10) {
   auto slope = [&](double x) { return f(x + dx) - f(x - dx); };
   REQUIRE(slope(lo) > 0);
   REQUIRE(slope(hi) < 0);
-  while (hi - lo > 1e-10) {
+  while (hi - lo > tol) {
     const double mid = 0.5 * (lo + hi);
     (slope(mid) > 0 ? lo : hi) = mid;
   }
@@ -130,6 +130,28 @@ TEST_CASE("ClosedFormOptimaMatchTheRootOfTheVelocityDerivative", "[design]") {
     REQUIRE(r.status == Status::converged);
     CHECK(std::abs(optimum_of(r) - root) < 1e-4);
   }
+}
+
+TEST_CASE("LeastSquaresOptimumMatchesTheRootOfTheVelocityDerivative", "[design][ipopt]") {
+  // Ipopt solves to a tolerance, so V_a carries noise of order 1e-8: a wider difference step.
+  const CaseSpec c = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "least-squares"), "t.toml");
+  double best = 0.5, vbest = 0;
+  for (double x = 0.5; x < 3.5; x += 0.1) {
+    CaseSpec t = c;
+    t.geometry.pitch_m = x * 0.038;
+    const SolveResult s = solve(t);
+    REQUIRE(s.usable());
+    if (s.status == Status::converged && s.kinematics.scaled_axial_velocity > vbest) {
+      vbest = s.kinematics.scaled_axial_velocity;
+      best = x;
+    }
+  }
+  const double root = stationary_point([&](double x) { return solve_velocity(c, x); }, best - 0.1,
+                                       best + 0.1, 1e-3, 1e-5);
+  const OptimizeResult r = optimize(c, OptimizeOptions{});
+  REQUIRE(r.status == Status::converged);
+  CHECK(std::abs(optimum_of(r) - root) < 1e-2);
+  CHECK(r.best.closure == Closure::least_squares);
 }
 
 TEST_CASE("MaxPowerConstraintHoldsThePowerAtItsBound", "[design]") {

@@ -161,6 +161,21 @@ TEST_CASE("SweepCsvIsTheSameForAnyThreadCount", "[design][cli]") {
   }
 }
 
+TEST_CASE("LeastSquaresSweepIsTheSameForOneAndTwoThreads", "[design][cli][ipopt]") {
+  // Ipopt solves are serialised (MUMPS is not thread-safe) while closed forms run in parallel; the
+  // table must not depend on how they interleave.
+  const auto dir = scratch_dir("design_sweep_threads_ls");
+  write(dir / "c.toml", conveyor_case(0.5, 0.3, 0.3, "least-squares"));
+  const std::string args = "sweep " + (dir / "c.toml").string() +
+                           " --param geometry.pitch_ratio --from 0.5 --to 5 --points 10"
+                           " --closures least-squares,isotropic,bounds --csv ";
+  REQUIRE(run_cli("--threads 1 " + args + (dir / "t1.csv").string()).status == 0);
+  REQUIRE(run_cli("--threads 2 " + args + (dir / "t2.csv").string()).status == 0);
+  const std::string t1 = slurp((dir / "t1.csv").string());
+  CHECK(t1.find("least-squares") != std::string::npos);
+  CHECK(t1 == slurp((dir / "t2.csv").string()));
+}
+
 TEST_CASE("TwoWayTableHasOneRowPerPairWithParamFastest", "[design][cli]") {
   const auto dir = scratch_dir("design_sweep_2way");
   write(dir / "c.toml", conveyor_case(0.5, 0.3, 0.3, "isotropic"));
