@@ -1,0 +1,4 @@
+screwflow_add_module(validate
+  SOURCES validate.cpp calibrate.cpp
+  PUBLIC screwflow::model screwflow::dem
+  PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt)

@@ -1,0 +1,251 @@
+// screwflow validate: every closure against every DEM dataset of a campaign.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <toml++/toml.h>
+
+#include "screwflow/balances.hpp"
+#include "screwflow/case_io.hpp"
+#include "screwflow/dem/output.hpp"
+#include "screwflow/kinematics.hpp"
+#include "screwflow/validate.hpp"
+
+namespace screwflow {
+
+namespace fs = std::filesystem;
+
+const char* to_string(FrictionSource s) {
+  return s == FrictionSource::mobilised ? "mobilised" : "contact";
+}
+
+bool ValidationReport::all_pass() const {
+  return std::all_of(cases.begin(), cases.end(), [](const auto& c) { return c.pass; });
+}
+
+namespace {
+
+ValidationSettings read_settings(const std::string& file) {
+  toml::table t;
+  try {
+    t = toml::parse_file(file);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(file, "(file)", "",
+                     std::string(e.description()) + " at line " + std::to_string(b.line) +
+                         ", column " + std::to_string(b.column));
+  }
+  ValidationSettings s;
+  for (const auto& [k, v] : t) {
+    const std::string key(k.str());
+    if (key == "tolerance") {
+      const auto x = v.value<double>();
+      if (!x || !(*x > 0) || !std::isfinite(*x))
+        throw InputError(file, key, "", "must be a finite number > 0");
+      s.tolerance = *x;
+    } else if (key == "judged") {
+      const auto x = v.value<std::string>();
+      if (!x) throw InputError(file, key, "", "must be a closure name");
+      s.judged = *x;
+    } else if (key == "judged_friction") {
+      const auto x = v.value<std::string>();
+      if (!x || (*x != "contact" && *x != "mobilised"))
+        throw InputError(file, key, x.value_or(""), "must be \"contact\" or \"mobilised\"");
+      s.judged_friction = *x == "mobilised" ? FrictionSource::mobilised : FrictionSource::contact;
+    } else if (key == "calibration") {
+      const auto* a = v.as_array();
+      if (!a) throw InputError(file, key, "", "must be an array of dataset names");
+      for (const auto& e : *a) {
+        const auto x = e.value<std::string>();
+        if (!x) throw InputError(file, key, "", "must be an array of dataset names");
+        s.calibration.push_back(*x);
+      }
+    } else {
+      throw InputError(file, key, "",
+                       "is not a known key (tolerance, judged, judged_friction, "
+                       "calibration)");
+    }
+  }
+  return s;
+}
+
+// The flight friction the plug feels is one coefficient on both faces; weight the two faces'
+// mobilised friction by their normal load.
+Friction mobilised_friction(const dem::DemSummary& s) {
+  Friction f;
+  f.barrel = s.mobilised_friction.barrel;
+  f.shaft = s.mobilised_friction.shaft;
+  const double wl = std::max(0.0, s.moments.plw0), wt = std::max(0.0, s.moments.ptw0);
+  f.flight =
+      wl + wt > 0
+          ? (wl * s.mobilised_friction.leading + wt * s.mobilised_friction.trailing) / (wl + wt)
+          : 0.5 * (s.mobilised_friction.leading + s.mobilised_friction.trailing);
+  return f;
+}
+
+struct Loaded {
+  std::string name, dir;
+  CaseSpec spec;
+  dem::DemSummary dem;
+  Friction mobilised;
+};
+
+Prediction predict(const Loaded& d, const std::string& closure, FrictionSource src,
+                   double calibrated_kw) {
+  CaseSpec c = d.spec;
+  if (src == FrictionSource::mobilised) c.friction = d.mobilised;
+  c.model.prior_path.clear();
+  if (closure == "frictionless") {
+    c.model.closure = Closure::frictionless;
+  } else if (closure == "isotropic") {
+    c.model.closure = Closure::isotropic;
+  } else if (closure == "darnell-mol") {
+    c.model.closure = Closure::darnell_mol;
+  } else if (closure == "least-squares") {
+    c.model.closure = Closure::least_squares;
+  } else if (closure == "least-squares-dem") {
+    c.model.closure = Closure::least_squares;
+    c.model.prior_path = (fs::path(d.dir) / "walls.csv").string();
+  } else if (closure == "calibrated") {
+    c.model.closure = Closure::lateral_stress;
+    c.model.lateral_stress_ratio = calibrated_kw;
+  } else if (closure == "bounds") {
+    c.model.closure = Closure::bounds;
+  }
+  Prediction p;
+  p.closure = closure;
+  p.friction = src;
+  if (closure == "frictionless") {
+    // The closed form whatever the screw friction: what the paper's analysis predicts.
+    const double phi = frictionless_phi_b_rad(c.geometry);
+    p.status = Status::converged;
+    p.phi_b_deg = phi * 180 / kPi;
+    p.scaled_axial_velocity = scaled_axial_velocity(c.geometry, phi);
+  } else {
+    SolveResult r;
+    try {
+      r = solve(c);
+    } catch (const InputError& e) {  // e.g. a walls.csv the prior reader rejects
+      p.status = Status::failed;
+      p.message = e.what();
+      return p;
+    }
+    p.status = r.status;
+    p.message = r.message;
+    p.phi_b_deg = r.phi_b_rad * 180 / kPi;
+    p.scaled_axial_velocity = r.kinematics.scaled_axial_velocity;
+    if (r.bounds) {
+      p.phi_b_deg = r.bounds->phi_b_max_rad * 180 / kPi;
+      p.scaled_axial_velocity = scaled_axial_velocity(c.geometry, r.bounds->phi_b_max_rad);
+      p.scaled_axial_velocity_min = scaled_axial_velocity(c.geometry, r.bounds->phi_b_min_rad);
+    }
+  }
+  const double v = d.dem.scaled_axial_velocity;
+  p.relative_error = v != 0 ? (p.scaled_axial_velocity - v) / v : 0.0;
+  return p;
+}
+
+}  // namespace
+
+ValidationReport validate_campaign(const std::string& directory) {
+  const std::string settings_file = (fs::path(directory) / "datasets.toml").string();
+  if (!fs::is_regular_file(settings_file))
+    throw InputError(settings_file, "(file)", "",
+                     "is missing: a campaign directory needs datasets.toml");
+  ValidationReport rep;
+  rep.directory = directory;
+  rep.settings = read_settings(settings_file);
+
+  std::vector<Loaded> data;
+  std::vector<fs::path> dirs;
+  for (const auto& e : fs::directory_iterator(directory))
+    if (e.is_directory() && fs::exists(e.path() / "summary.json")) dirs.push_back(e.path());
+  std::sort(dirs.begin(), dirs.end());
+  for (const auto& d : dirs) {
+    Loaded l;
+    l.name = d.filename().string();
+    l.dir = d.string();
+    l.spec = load_case((d / "case.toml").string());
+    try {
+      l.dem = dem::read_dem_summary(d.string());
+    } catch (const std::exception& e) {
+      throw InputError((d / "summary.json").string(), "(file)", "", e.what());
+    }
+    l.mobilised = mobilised_friction(l.dem);
+    data.push_back(std::move(l));
+  }
+  if (data.empty())
+    throw InputError(directory, "(directory)", "",
+                     "holds no dataset (sub-directory with summary.json)");
+  for (const auto& n : rep.settings.calibration)
+    if (std::none_of(data.begin(), data.end(), [&](const Loaded& l) { return l.name == n; }))
+      throw InputError(settings_file, "calibration", n, "names no dataset in the directory");
+
+  // The calibrated closure, once per friction source.
+  double kw[2] = {1.0, 1.0};
+  if (!rep.settings.calibration.empty()) {
+    for (FrictionSource src : {FrictionSource::contact, FrictionSource::mobilised}) {
+      std::vector<CaseSpec> cs;
+      std::vector<PressureMoments> ms;
+      for (const auto& l : data) {
+        if (std::find(rep.settings.calibration.begin(), rep.settings.calibration.end(), l.name) ==
+            rep.settings.calibration.end())
+          continue;
+        CaseSpec c = l.spec;
+        if (src == FrictionSource::mobilised) c.friction = l.mobilised;
+        cs.push_back(c);
+        ms.push_back(l.dem.moments);
+      }
+      CalibrationResult cal = calibrate_lateral_stress(cs, ms);
+      cal.friction = src;
+      kw[static_cast<int>(src)] = cal.lateral_stress_ratio;
+      rep.calibrations.push_back(cal);
+    }
+  }
+
+  static const char* const kClosures[] = {"frictionless",  "isotropic",         "darnell-mol",
+                                          "least-squares", "least-squares-dem", "calibrated",
+                                          "bounds"};
+  for (const auto& l : data) {
+    DatasetValidation v;
+    v.name = l.name;
+    v.directory = l.dir;
+    v.pitch_ratio = l.spec.geometry.pitch_ratio();
+    v.friction = l.spec.friction;
+    v.gravity = l.spec.dem.gravity;
+    v.dem.scaled_axial_velocity = l.dem.scaled_axial_velocity;
+    v.dem.scaled_axial_velocity_stderr = l.dem.scaled_axial_velocity_stderr;
+    v.dem.phi_b_deg = l.dem.phi_b_deg;
+    v.dem.solid_fraction = l.dem.solid_fraction;
+    v.dem.moments = l.dem.moments;
+    v.dem.mobilised = l.mobilised;
+    v.dem.particles = l.dem.particles;
+    v.calibration_case = std::find(rep.settings.calibration.begin(), rep.settings.calibration.end(),
+                                   l.name) != rep.settings.calibration.end();
+    for (FrictionSource src : {FrictionSource::contact, FrictionSource::mobilised})
+      for (const char* c : kClosures) {
+        if (std::string(c) == "calibrated" && rep.settings.calibration.empty()) continue;
+        v.predictions.push_back(predict(l, c, src, kw[static_cast<int>(src)]));
+      }
+    const Geometry& g = l.spec.geometry;
+    const double phi = l.dem.phi_b_deg * kPi / 180;
+    const SideResultants side = side_resultants(g, l.mobilised, phi, l.dem.moments);
+    const BalanceResiduals res = corrected_residuals(g, l.mobilised, phi, l.dem.moments, side);
+    v.fz_residual = res.fz / (g.barrel_radius_m * g.pitch_m);
+    v.exact_residual = res.exact / (g.barrel_radius_m * g.barrel_radius_m * g.pitch_m);
+    v.pass = false;
+    for (const auto& p : v.predictions)
+      if (p.closure == rep.settings.judged && p.friction == rep.settings.judged_friction) {
+        const double allowed =
+            std::max(rep.settings.tolerance * std::abs(v.dem.scaled_axial_velocity),
+                     2 * v.dem.scaled_axial_velocity_stderr);
+        v.pass = p.status == Status::converged &&
+                 std::abs(p.scaled_axial_velocity - v.dem.scaled_axial_velocity) <= allowed;
+      }
+    rep.cases.push_back(std::move(v));
+  }
+  return rep;
+}
+
+}  // namespace screwflow

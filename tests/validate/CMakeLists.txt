@@ -1,0 +1,1 @@
+screwflow_add_test(validate SOURCES test_validate.cpp LINKS screwflow::validate)

@@ -1,0 +1,126 @@
+// The validation module: calibration recovers a known lateral-stress ratio, and a synthetic
+// campaign (DEM results made up from closed forms) is judged as the closed forms say it must be.
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <catch2/catch.hpp>
+
+#include "screwflow/case_io.hpp"
+#include "screwflow/closed_form.hpp"
+#include "screwflow/dem/output.hpp"
+#include "screwflow/kinematics.hpp"
+#include "screwflow/validate.hpp"
+
+using namespace screwflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string case_text(double pitch_ratio, double mu_screw) {
+  return "name = \"synthetic\"\n[geometry]\nbarrel_diameter = 0.016\nshaft_diameter = 0.0055\n"
+         "pitch_ratio = " +
+         std::to_string(pitch_ratio) +
+         "\nflight_thickness = 0.001\nclearance = 0.0001\n[material]\nsolid_fraction = 0.56\n"
+         "particle_density = 2500\n[friction]\nbarrel = 0.5\nshaft = " +
+         std::to_string(mu_screw) + "\nflight = " + std::to_string(mu_screw) +
+         "\n[operation]\nspeed_rad_s = 20\n[dem]\nparticle_diameter = 0.001\n";
+}
+
+// A dataset whose DEM "measured" V_a is factor times the frictionless closed form and whose wall
+// moments are those of the lateral-stress closure with ratio kw.
+void write_dataset(const fs::path& dir, double pitch_ratio, double mu_screw, double factor,
+                   double kw) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "case.toml") << case_text(pitch_ratio, mu_screw);
+  const CaseSpec c = load_case((dir / "case.toml").string());
+  const double phi = frictionless_phi_b_rad(c.geometry);
+  dem::DemSummary s;
+  dem::fill_summary(s, c);
+  s.particles = 1000;
+  s.steps = 10;
+  s.time_step_s = 1e-5;
+  s.scaled_axial_velocity = factor * scaled_axial_velocity(c.geometry, phi);
+  s.scaled_axial_velocity_stderr = 1e-4;
+  s.phi_b_deg = phi * 180 / kPi;
+  s.solid_fraction = 0.56;
+  s.moments = isotropic_moments(c.geometry, c.friction, PushShape::line, kw, phi);
+  s.mean_barrel_pressure_pa = 100;
+  s.mobilised_friction = {0.5, mu_screw, mu_screw, mu_screw};
+  dem::MeasuredFields f;
+  dem::write_dem_files(dir.string(), s, f);
+  // A uniform wall-pressure shape as the DEM prior.
+  std::ofstream w(dir / "walls.csv");
+  w << "surface,coordinate_m,pressure_pa,pressure_stderr_pa,shear_pa,samples\n";
+  const Geometry& g = c.geometry;
+  for (int i = 0; i <= 4; ++i) {
+    w << "barrel," << g.pitch_m * i / 4 << ",100,1,50,10\n";
+    w << "shaft," << g.pitch_m * i / 4 << ",100,1,0,10\n";
+    const double r = g.shaft_radius_m + (g.barrel_radius_m - g.shaft_radius_m) * i / 4;
+    w << "leading," << r << ",100,1,0,10\n";
+    w << "trailing," << r << ",100,1,0,10\n";
+  }
+}
+
+}  // namespace
+
+TEST_CASE("CalibrationRecoversAKnownLateralStressRatio", "[validate]") {
+  std::vector<CaseSpec> cases;
+  std::vector<PressureMoments> measured;
+  const double kw = 0.62;
+  for (double x : {1.0, 2.0, 3.0}) {
+    CaseSpec c = parse_case(case_text(x, 0.3), "test");
+    const ClosedForm cf = isotropic_coefficients(c.geometry, c.friction, c.model.push, kw);
+    const double phi = solve_closed_form(cf.k, cf.m).value_or(0.0);
+    measured.push_back(isotropic_moments(c.geometry, c.friction, c.model.push, kw, phi));
+    cases.push_back(c);
+  }
+  const CalibrationResult r = calibrate_lateral_stress(cases, measured);
+  CHECK(r.lateral_stress_ratio == Approx(kw).epsilon(1e-6));
+  CHECK(r.misfit < 1e-6);
+}
+
+TEST_CASE("ValidateJudgesASyntheticFrictionlessCampaign", "[validate]") {
+  const fs::path dir = fs::temp_directory_path() / "screwflow_test_validate";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write_dataset(dir / "a_pd2_good", 2.0, 0.0, 1.02, 1.0);
+  write_dataset(dir / "b_pd3_bad", 3.0, 0.0, 0.80, 1.0);
+  std::ofstream(dir / "datasets.toml")
+      << "tolerance = 0.05\njudged = \"frictionless\"\ncalibration = [\"a_pd2_good\"]\n";
+  const ValidationReport rep = validate_campaign(dir.string());
+  REQUIRE(rep.cases.size() == 2);
+  CHECK_FALSE(rep.all_pass());
+  const auto& a = rep.cases[0];
+  const auto& b = rep.cases[1];
+  CHECK(a.name == "a_pd2_good");
+  CHECK(a.pass);
+  CHECK_FALSE(b.pass);
+  CHECK(a.calibration_case);
+  for (const auto& v : {a, b}) {
+    // A frictionless screw: every closure gives the closed form, whatever the friction source.
+    const double expected_error = 1.0 / (v.name == "a_pd2_good" ? 1.02 : 0.80) - 1.0;
+    for (const auto& p : v.predictions) {
+      INFO(v.name << " " << p.closure << " " << to_string(p.friction) << " " << p.message);
+      if (p.closure == "bounds") continue;  // an envelope; its upper end is the closed form
+      CHECK(p.status == Status::converged);
+      CHECK(p.relative_error == Approx(expected_error).margin(1e-9));
+    }
+    // The made-up DEM field is an exact rigid-plug solution.
+    CHECK(std::abs(v.fz_residual) < 1e-12);
+    CHECK(std::abs(v.exact_residual) < 1e-12);
+  }
+}
+
+TEST_CASE("AMissingOrMalformedCampaignIsBadInput", "[validate]") {
+  const fs::path dir = fs::temp_directory_path() / "screwflow_test_validate_bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  CHECK_THROWS_AS(validate_campaign(dir.string()), InputError);  // no datasets.toml
+  std::ofstream(dir / "datasets.toml") << "tolerance = -1\n";
+  CHECK_THROWS_AS(validate_campaign(dir.string()), InputError);
+  std::ofstream(dir / "datasets.toml") << "tolerance = 0.05\ncalibration = [\"nope\"]\n";
+  write_dataset(dir / "x", 2.0, 0.0, 1.0, 1.0);
+  CHECK_THROWS_AS(validate_campaign(dir.string()), InputError);
+}
