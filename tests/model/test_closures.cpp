@@ -195,6 +195,26 @@ TEST_CASE("LeastSquaresStickIsTheGlobalMinimumOverPhi", "[model][closures]") {
   for (std::size_t i = 1; i < value.size(); ++i) CHECK(value[i] > value[0]);
 }
 
+TEST_CASE("LeastSquaresFindsTheInteriorMinimumWhenPhiZeroIsOnlyLocal", "[model][closures]") {
+  // p/d = 6, mu_b = mu_s = 0.8, mu_w = 0.1: V(phi) has a local minimum at phi = 0 and a lower one
+  // near 20 degrees (found by a scan of fixed-phi solves); a single Ipopt start ends at phi = 0.
+  const CaseSpec c = make_case(6.0, Closure::least_squares, 0.8, 0.8, 0.1);
+  const SolveResult r = solve(c);
+  check_solution(c, r);
+  const PressureProfiles prior = uniform_profiles(c.geometry, 41, 1.0);
+  model::IpoptSolver solver;
+  auto value_at = [&](double phi) {
+    model::PlugNlp nlp(c.geometry, c.friction, 41, model::PlugObjective::least_squares, prior, phi);
+    nlp.x_lower[0] = nlp.x_upper[0] = phi;
+    const model::NlpSolution s = solver.solve(nlp);
+    REQUIRE(s.status == model::NlpStatus::solved);
+    return s.objective;
+  };
+  const double v = value_at(r.phi_b_rad);
+  CHECK(v < value_at(0.0));
+  for (double d : {-0.01, 0.01}) CHECK(v <= value_at(r.phi_b_rad + d) + 1e-9);
+}
+
 TEST_CASE("SelfLockingFlightsAndNoBarrelFrictionAreReportedAsStick", "[model][closures]") {
   // p/d = 6, mu_w = 0.8: mu_w h > r_b, the flights self-lock at every radius.
   for (Closure cl : {Closure::isotropic, Closure::darnell_mol, Closure::least_squares,
