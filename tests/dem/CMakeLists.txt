@@ -1,2 +1,2 @@
-screwflow_add_test(dem SOURCES test_measure.cpp test_walls.cpp test_contact.cpp
+screwflow_add_test(dem SOURCES test_measure.cpp test_walls.cpp test_contact.cpp test_run.cpp
   LINKS screwflow::dem)
