@@ -19,14 +19,9 @@
 
 namespace screwflow::liggghts {
 
-// The contact parameters in SI, with the definitions of issue 9 (include/screwflow/dem/dem.hpp):
-//   m = rho_p pi d_p^3 / 6; k_n = dem.normal_stiffness or K m g / d_p; k_t = ratio k_n;
-//   gamma_n = dem.normal_damping, or from the restitution e of a d_p pair (m_eff = m / 2):
-//   gamma_n = -2 ln(e) sqrt(m_eff k_n) / sqrt(pi^2 + ln^2 e), e defaulting to the paper's
-//   gamma_n = 317 m sqrt(g / d_p) at K = 1e6; gamma_t = ratio gamma_n;
-//   t_c = pi / sqrt(k_n / m_eff - (gamma_n / (2 m_eff))^2); dt = dem.time_step or fraction t_c.
-// This is the one place where the exporter derives them; it is to be replaced by
-// screwflow::dem::contact_parameters once that is committed (same formulas).
+// The contact parameters in SI: a copy of screwflow::dem::contact_parameters(c) (issue 9; formulas
+// in include/screwflow/dem/dem.hpp), so the deck and `screwflow dem` use the same k_n, k_t,
+// gamma_n, gamma_t, dt and frictions.
 struct ContactSet {
   double reference_mass_kg = 0;
   double normal_stiffness_n_m = 0;

@@ -1,0 +1,426 @@
+// Import of a LIGGGHTS run of an exported deck into the DEM result files (see import.hpp).
+
+#include "screwflow/liggghts/import.hpp"
+
+#include <dirent.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "screwflow/case_io.hpp"
+#include "screwflow/dem/measure.hpp"
+#include "screwflow/dem/output.hpp"
+#include "screwflow/liggghts/mesh.hpp"
+
+namespace screwflow::liggghts {
+
+namespace {
+
+[[noreturn]] void bad_run(const std::string& path, const std::string& what,
+                          const std::string& rule) {
+  throw InputError(path, "(LIGGGHTS output)", what, rule);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) bad_run(path, "(missing)", "must exist: run the deck (run.sh) before importing");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// post/<prefix><step><suffix> files, sorted by step.
+std::vector<std::pair<long long, std::string>> numbered_files(const std::string& dir,
+                                                              const std::string& prefix,
+                                                              const std::string& suffix) {
+  std::vector<std::pair<long long, std::string>> out;
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return out;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const std::string mid = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    if (mid.find_first_not_of("0123456789") != std::string::npos) continue;
+    out.emplace_back(std::stoll(mid), dir + "/" + name);
+  }
+  ::closedir(d);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// One particle row of the dump written by the deck (column order fixed by deck.cpp).
+struct Row {
+  double radius, x[3], v[3], w[3], f_barrel[3], f_screw[3], s[6];
+};
+
+// Reads a LIGGGHTS custom dump (one snapshot) with the deck's columns.
+std::vector<Row> read_dump(const std::string& path, long long& step) {
+  std::ifstream in(path);
+  if (!in) bad_run(path, "(unreadable)", "must be a readable dump");
+  std::string line;
+  long long n = -1;
+  step = -1;
+  std::vector<std::string> cols;
+  while (std::getline(in, line)) {
+    if (line.rfind("ITEM: TIMESTEP", 0) == 0) {
+      in >> step;
+    } else if (line.rfind("ITEM: NUMBER OF ATOMS", 0) == 0) {
+      in >> n;
+    } else if (line.rfind("ITEM: ATOMS", 0) == 0) {
+      std::istringstream h(line.substr(11));
+      std::string c;
+      while (h >> c) cols.push_back(c);
+      break;
+    }
+  }
+  static const char* kCols[] = {"id",
+                                "radius",
+                                "x",
+                                "y",
+                                "z",
+                                "vx",
+                                "vy",
+                                "vz",
+                                "omegax",
+                                "omegay",
+                                "omegaz",
+                                "f_force_wbarrel[1]",
+                                "f_force_wbarrel[2]",
+                                "f_force_wbarrel[3]",
+                                "f_force_wscrew[1]",
+                                "f_force_wscrew[2]",
+                                "f_force_wscrew[3]",
+                                "c_str[1]",
+                                "c_str[2]",
+                                "c_str[3]",
+                                "c_str[4]",
+                                "c_str[5]",
+                                "c_str[6]"};
+  if (n < 0 || step < 0 || cols.size() != std::size(kCols))
+    bad_run(path, "(header)", "must be a particle dump written by an exported in.screwflow");
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    if (cols[i] != kCols[i]) bad_run(path, cols[i], std::string("column must be ") + kCols[i]);
+  std::vector<Row> rows(static_cast<std::size_t>(n));
+  for (Row& r : rows) {
+    double id;
+    in >> id >> r.radius >> r.x[0] >> r.x[1] >> r.x[2] >> r.v[0] >> r.v[1] >> r.v[2] >> r.w[0] >>
+        r.w[1] >> r.w[2];
+    for (double& f : r.f_barrel) in >> f;
+    for (double& f : r.f_screw) in >> f;
+    for (double& s : r.s) in >> s;
+    if (!in) bad_run(path, "(truncated)", "must hold NUMBER OF ATOMS rows");
+  }
+  return rows;
+}
+
+// Per-triangle data of dump mesh/vtk (legacy POLYDATA: POINTS, POLYGONS with OFFSETS/CONNECTIVITY,
+// CELL_DATA FIELD normal_stress_average, shear_stress_average, meshid).
+struct MeshCells {
+  std::vector<std::array<Vec3, 3>> tri;
+  std::vector<double> normal, shear;
+  std::vector<int> meshid;
+};
+
+MeshCells read_mesh_vtk(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) bad_run(path, "(unreadable)", "must be a readable VTK file");
+  MeshCells m;
+  std::vector<Vec3> pts;
+  std::vector<long long> offsets, conn;
+  std::string word;
+  while (in >> word) {
+    if (word == "POINTS") {
+      long long n;
+      std::string type;
+      in >> n >> type;
+      pts.resize(static_cast<std::size_t>(n));
+      for (Vec3& p : pts) in >> p.x >> p.y >> p.z;
+    } else if (word == "POLYGONS") {
+      long long no, nc;
+      in >> no >> nc;
+      std::string kw, type;
+      in >> kw >> type;  // OFFSETS vtktypeint64
+      offsets.resize(static_cast<std::size_t>(no));
+      for (long long& o : offsets) in >> o;
+      in >> kw >> type;  // CONNECTIVITY vtktypeint64
+      conn.resize(static_cast<std::size_t>(nc));
+      for (long long& c : conn) in >> c;
+    } else if (word == "normal_stress_average" || word == "shear_stress_average" ||
+               word == "meshid") {
+      long long comps, n;
+      std::string type;
+      in >> comps >> n >> type;
+      if (word == "meshid") {
+        m.meshid.resize(static_cast<std::size_t>(n));
+        for (int& v : m.meshid) in >> v;
+      } else {
+        std::vector<double>& dst = word == "meshid"                  ? m.normal
+                                   : word == "normal_stress_average" ? m.normal
+                                                                     : m.shear;
+        dst.resize(static_cast<std::size_t>(n));
+        for (double& v : dst) in >> v;
+      }
+    }
+  }
+  const std::size_t cells = offsets.empty() ? 0 : offsets.size() - 1;
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (offsets[c + 1] - offsets[c] != 3) bad_run(path, "(polygon)", "cells must be triangles");
+    std::array<Vec3, 3> t;
+    for (int k = 0; k < 3; ++k)
+      t[static_cast<std::size_t>(k)] =
+          pts.at(static_cast<std::size_t>(conn.at(static_cast<std::size_t>(offsets[c] + k))));
+    m.tri.push_back(t);
+  }
+  if (m.normal.size() != cells || m.shear.size() != cells || m.meshid.size() != cells)
+    bad_run(path, "(cell data)", "must give normal and shear stress and mesh id per triangle");
+  return m;
+}
+
+// "Loop time of T on P procs for N steps with M atoms" lines of the log.
+struct LoopTime {
+  double seconds;
+  int procs;
+  long long steps, atoms;
+};
+std::vector<LoopTime> loop_times(const std::string& log) {
+  std::vector<LoopTime> out;
+  std::istringstream in(log);
+  std::string line;
+  while (std::getline(in, line)) {
+    LoopTime t{};
+    if (std::sscanf(line.c_str(), "Loop time of %lf on %d procs for %lld steps with %lld atoms",
+                    &t.seconds, &t.procs, &t.steps, &t.atoms) == 4)
+      out.push_back(t);
+  }
+  return out;
+}
+
+struct Vec {
+  double x, y, z;
+};
+Vec cross3(const Vec& a, const Vec& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+}  // namespace
+
+ImportResult import_liggghts(const CaseSpec& c, const std::string& dir) {
+  const Geometry& g = c.geometry;
+  const std::string meta_path = dir + "/screwflow_export.json";
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(read_text(meta_path));
+  } catch (const nlohmann::json::exception& e) {
+    bad_run(meta_path, "(malformed)", std::string("must be the exporter's JSON: ") + e.what());
+  }
+  if (meta.value("format", "") != "screwflow-liggghts-export 1")
+    bad_run(meta_path, meta.value("format", "(none)"),
+            "format must be screwflow-liggghts-export 1");
+  if (meta.value("case", "") != c.name)
+    throw InputError(c.source, "name", c.name,
+                     "must be the case the deck was exported from ('" +
+                         meta.value("case", std::string()) + "')");
+  ImportResult r;
+  r.particles_exported = meta.at("particles").get<long long>();
+  r.solid_fraction_exported = meta.at("solid_fraction").get<double>();
+  r.time_step_s = meta.at("time_step_s").get<double>();
+  const long long rot0 = meta.at("rotation_start_step").get<long long>();
+  const long long avg0 = meta.at("average_start_step").get<long long>();
+  r.steps = avg0 + meta.at("average_steps").get<long long>();
+  const double omega = c.operation.speed_rad_s;
+  const double rho = c.material.particle_density_kg_m3;
+  const double h = g.lead_m(), p = g.pitch_m, t = g.flight_thickness_m;
+  const double rtip = g.barrel_radius_m - g.clearance_m;
+  auto screw_angle = [&](long long step) {
+    return omega * static_cast<double>(step - rot0) * r.time_step_s;
+  };
+
+  std::vector<std::pair<long long, std::string>> dumps;
+  for (const auto& f : numbered_files(dir + "/post", "particles_", ".dump"))
+    if (f.first >= avg0) dumps.push_back(f);
+  if (dumps.empty())
+    bad_run(dir + "/post/particles_*.dump", "(none)",
+            "the averaging phase must have written particle dumps: run the deck to the end");
+  r.snapshots = static_cast<long long>(dumps.size());
+
+  dem::MeasureOptions mo;
+  mo.radial_bins = c.dem.radial_bins;
+  mo.azimuthal_bins = c.dem.azimuthal_bins;
+  mo.speed_rad_s = omega;
+  mo.blocks = static_cast<int>(std::min<long long>(8, r.snapshots));
+  dem::Measurement meas(g, mo);
+  const int n = static_cast<int>(dumps.size());
+  double flight_fz_particles = 0;  // axial force on the flight from the contacts given to it
+  for (int k = 0; k < n; ++k) {
+    long long step = 0;
+    const std::vector<Row> rows = read_dump(dumps[static_cast<std::size_t>(k)].second, step);
+    const double theta_s = screw_angle(step);
+    meas.begin_sample(theta_s, k * mo.blocks / n);
+    for (const Row& q : rows) {
+      const double mass = rho * 4.0 / 3.0 * kPi * q.radius * q.radius * q.radius;
+      const double rr = std::hypot(q.x[0], q.x[1]);
+      const double et[3] = {-q.x[1] / rr, q.x[0] / rr, 0.0};
+      // stress/atom is minus the per-atom virial (pressure x volume): compression > 0 below.
+      const double tr = -(q.s[0] + q.s[1] + q.s[2]);
+      const double tt =
+          -(q.s[0] * et[0] * et[0] + q.s[1] * et[1] * et[1] + 2.0 * q.s[3] * et[0] * et[1]);
+      meas.add_particle(q.x, q.v, q.radius, mass, tr, tt);
+      auto slip_at = [&](const double xc[3], bool screw) {
+        const Vec arm{xc[0] - q.x[0], xc[1] - q.x[1], xc[2] - q.x[2]};
+        const Vec spin = cross3({q.w[0], q.w[1], q.w[2]}, arm);
+        std::array<double, 3> s{q.v[0] + spin.x, q.v[1] + spin.y, q.v[2] + spin.z};
+        if (screw) {  // wall velocity omega e_z x xc
+          s[0] -= -omega * xc[1];
+          s[1] -= omega * xc[0];
+        }
+        return s;
+      };
+      const double fb2 = q.f_barrel[0] * q.f_barrel[0] + q.f_barrel[1] * q.f_barrel[1] +
+                         q.f_barrel[2] * q.f_barrel[2];
+      if (fb2 > 0) {
+        const double xc[3] = {q.x[0] * g.barrel_radius_m / rr, q.x[1] * g.barrel_radius_m / rr,
+                              q.x[2]};
+        const auto s = slip_at(xc, false);
+        meas.add_wall_contact(dem::Surface::barrel, q.x, xc, q.f_barrel, s.data());
+      }
+      const double fs2 =
+          q.f_screw[0] * q.f_screw[0] + q.f_screw[1] * q.f_screw[1] + q.f_screw[2] * q.f_screw[2];
+      if (fs2 > 0) {
+        // The screw force is the sum over shaft and flight (one LIGGGHTS mesh wall fix). It is
+        // given to the surface the particle overlaps most: the shaft (overlap R - (r - r_s)) or
+        // the nearer flight face (overlap R - gap cos(alpha)).
+        const double a = dem::height_above_flight_m(g, theta_s, q.x[0], q.x[1], q.x[2]);
+        const double cos_a = rr / std::sqrt(rr * rr + h * h);
+        const bool below_is_nearer = a < 0.5 * p;
+        const double gap = below_is_nearer ? a - 0.5 * t : p - 0.5 * t - a;
+        const double over_flight = rr - q.radius > rtip ? -1.0 : q.radius - gap * cos_a;
+        const double over_shaft = q.radius - (rr - g.shaft_radius_m);
+        double xc[3];
+        dem::Surface surf;
+        if (over_shaft >= over_flight) {
+          surf = dem::Surface::shaft;
+          xc[0] = q.x[0] * g.shaft_radius_m / rr;
+          xc[1] = q.x[1] * g.shaft_radius_m / rr;
+          xc[2] = q.x[2];
+        } else {
+          surf = below_is_nearer ? dem::Surface::trailing : dem::Surface::leading;
+          // Face normal into the material: +-(e_z + (h / r) e_theta) / |.|.
+          const double sg = below_is_nearer ? 1.0 : -1.0;
+          const double nrm = std::sqrt(1.0 + h * h / (rr * rr));
+          const double nv[3] = {sg * h / rr * et[0] / nrm, sg * h / rr * et[1] / nrm, sg / nrm};
+          const double dist = std::max(gap * cos_a, 0.0);
+          for (int i = 0; i < 3; ++i) xc[i] = q.x[i] - dist * nv[i];
+        }
+        const auto s = slip_at(xc, true);
+        meas.add_wall_contact(surf, q.x, xc, q.f_screw, s.data());
+        if (surf != dem::Surface::shaft) flight_fz_particles -= q.f_screw[2];
+      }
+    }
+    meas.end_sample();
+    if (k + 1 == n) r.particles = static_cast<long long>(rows.size());
+  }
+  r.flight_axial_force_from_particles_n = flight_fz_particles / static_cast<double>(n);
+  const dem::MeasuredFields f = meas.result();
+  r.solid_fraction = f.solid_fraction;
+  r.scaled_axial_velocity = f.scaled_axial_velocity;
+  r.scaled_axial_velocity_stderr = f.scaled_axial_velocity_stderr;
+  r.phi_b_deg = f.phi_b_deg;
+  r.mean_barrel_pressure_pa = f.mean_barrel_pressure_pa;
+  r.fields = f;
+
+  // Checks from the mesh data: the phase of the screw, and the flight's axial force.
+  double fz_mesh = 0;
+  long long mesh_snaps = 0;
+  for (const auto& [step, path] : numbered_files(dir + "/post", "screw_", ".vtk")) {
+    if (step < avg0) continue;
+    const MeshCells m = read_mesh_vtk(path);
+    const double th = screw_angle(step);
+    for (std::size_t i = 0; i < m.tri.size(); ++i) {
+      const auto& v = m.tri[i];
+      const Vec e1{v[1].x - v[0].x, v[1].y - v[0].y, v[1].z - v[0].z};
+      const Vec e2{v[2].x - v[0].x, v[2].y - v[0].y, v[2].z - v[0].z};
+      const Vec nn = cross3(e1, e2);
+      const double area2 = std::sqrt(nn.x * nn.x + nn.y * nn.y + nn.z * nn.z);
+      const double cx = (v[0].x + v[1].x + v[2].x) / 3, cy = (v[0].y + v[1].y + v[2].y) / 3,
+                   cz = (v[0].z + v[1].z + v[2].z) / 3;
+      const double radial = (nn.x * cx + nn.y * cy) / (area2 * std::hypot(cx, cy));
+      // Shaft triangles and flight tip triangles face radially; the rest are flight faces. (The
+      // dump's "meshid" column is the element id within its mesh, not the mesh.)
+      if (std::abs(radial) > 0.5) continue;
+      double a = dem::height_above_flight_m(g, th, cx, cy, cz);
+      if (a > 0.5 * p) a -= p;  // (-p/2, p/2]: +t/2 on the upper face, -t/2 on the lower
+      r.mesh_phase_error_m = std::max(r.mesh_phase_error_m, std::abs(std::abs(a) - 0.5 * t));
+      // Normal force on the flight: pressure x area along the outward normal of its face, whose
+      // axial component has the sign of a; the particles push the face inwards.
+      const double nz = std::abs(nn.z) / area2;
+      fz_mesh += (a > 0 ? -1.0 : 1.0) * m.normal[i] * 0.5 * area2 * nz;
+    }
+    ++mesh_snaps;
+  }
+  if (mesh_snaps > 0) r.flight_axial_force_from_mesh_n = fz_mesh / static_cast<double>(mesh_snaps);
+  {
+    std::ifstream in(dir + "/post/flight_force.txt");
+    std::string line;
+    double sum = 0;
+    long long cnt = 0;
+    std::vector<double> vals;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream ls(line);
+      double fx, fy, fz;
+      if (ls >> fx >> fy >> fz) vals.push_back(fz);
+    }
+    // fix print writes from the start of the averaging run; keep as many as there are snapshots.
+    const std::size_t keep = std::min(vals.size(), static_cast<std::size_t>(r.snapshots));
+    for (std::size_t i = vals.size() - keep; i < vals.size(); ++i, ++cnt) sum += vals[i];
+    if (cnt > 0) r.flight_axial_force_n = sum / static_cast<double>(cnt);
+  }
+
+  const std::vector<LoopTime> loops = loop_times(read_text(dir + "/log.screwflow"));
+  if (loops.empty())
+    bad_run(dir + "/log.screwflow", "(no loop times)", "must be the log of a finished run");
+  double ps = 0, sec = 0, ps_rot = 0, sec_rot = 0;
+  for (std::size_t i = 0; i < loops.size(); ++i) {
+    const double work = static_cast<double>(loops[i].steps) * static_cast<double>(loops[i].atoms);
+    ps += work;
+    sec += loops[i].seconds;
+    if (i + 2 >= loops.size()) {  // the last two runs: start-up and averaging, screw turning
+      ps_rot += work;
+      sec_rot += loops[i].seconds;
+    }
+  }
+  r.ranks = loops.back().procs;
+  r.particle_steps_per_second = sec > 0 ? ps / sec : 0;
+  r.rotating_particle_steps_per_second = sec_rot > 0 ? ps_rot / sec_rot : 0;
+  r.wall_seconds = sec;
+  return r;
+}
+
+void write_import_outputs(const CaseSpec& c, const ImportResult& r, const std::string& dir) {
+  dem::DemSummary s;
+  dem::fill_summary(s, c);
+  dem::fill_summary(s, r.fields);
+  s.producer = "liggghts";
+  s.particles = r.particles;
+  s.steps = r.steps;
+  s.time_step_s = r.time_step_s;
+  s.samples = r.snapshots;
+  s.particle_steps_per_second = r.rotating_particle_steps_per_second;
+  s.threads = r.ranks;
+  s.wall_seconds = r.wall_seconds;
+  if (r.particles != r.particles_exported) {
+    s.status = "failed";
+    s.message = "particles lost: " + std::to_string(r.particles_exported - r.particles);
+  }
+  dem::write_dem_files(dir, s, r.fields);
+}
+
+}  // namespace screwflow::liggghts
