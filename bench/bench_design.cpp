@@ -4,9 +4,11 @@
 // least-squares sweep under 1 s on 2 cores; an optimisation under 0.5 s.
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -24,13 +26,29 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// CPU seconds (user + system) of this process and of its waited-for children (the Ipopt closures
+// are solved in child processes when there are 2 threads). On a shared, loaded machine the wall
+// time says little about parallel speed-up; CPU time per solve does not depend on the load.
+double cpu_seconds() {
+  double t = 0;
+  for (int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    getrusage(who, &u);
+    t += u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec +
+         1e-6 * u.ru_stime.tv_usec;
+  }
+  return t;
+}
+
 // Best of `repeats` wall times of a 200-point pitch-ratio sweep; also counts unusable points.
-double sweep_seconds(const CaseSpec& c, Closure closure, int threads, int repeats, int& failed) {
+double sweep_seconds(const CaseSpec& c, Closure closure, int threads, int repeats, int& failed,
+                     double& cpu) {
   omp_set_num_threads(threads);
   design::SweepSpec s;
   s.param = {"geometry.pitch_ratio", 0.2, 8.0, 200};
   s.closures = {closure};
   double best = 1e300;
+  const double c0 = cpu_seconds();
   for (int k = 0; k < repeats; ++k) {
     const auto t0 = Clock::now();
     const auto pts = design::run_sweep(c, s);
@@ -38,6 +56,7 @@ double sweep_seconds(const CaseSpec& c, Closure closure, int threads, int repeat
     failed = 0;
     for (const auto& p : pts) failed += p.result.usable() ? 0 : 1;
   }
+  cpu = (cpu_seconds() - c0) / repeats;
   return best;
 }
 
@@ -55,19 +74,25 @@ int main(int argc, char** argv) {
   }
   fmt::print("bench_design: {} ({}), {} OpenMP processors\n\n", base.name, path,
              omp_get_num_procs());
-  fmt::print("{:<15} {:>7} {:>12} {:>14} {:>8}\n", "closure", "threads", "sweep (s)", "solves/s",
-             "failed");
+  fmt::print(
+      "200-point sweeps of geometry.pitch_ratio over [0.2, 8], best of N (wall) and mean CPU\n");
+  fmt::print("{:<15} {:>7} {:>12} {:>14} {:>12} {:>16} {:>7}\n", "closure", "threads", "wall (s)",
+             "solves/s", "CPU (s)", "solves/CPU-s", "failed");
   for (Closure cl : {Closure::isotropic, Closure::darnell_mol, Closure::least_squares}) {
     const bool cheap = cl != Closure::least_squares;
     for (int threads : {1, 2}) {
       int failed = 0;
-      const double t = sweep_seconds(base, cl, threads, cheap ? 50 : 2, failed);
-      fmt::print("{:<15} {:>7} {:>12.4g} {:>14.4g} {:>8}\n", to_string(cl), threads, t, 200 / t,
-                 failed);
+      double cpu = 0;
+      const double t = sweep_seconds(base, cl, threads, cheap ? 50 : 2, failed, cpu);
+      fmt::print("{:<15} {:>7} {:>12.4g} {:>14.4g} {:>12.4g} {:>16.4g} {:>7}\n", to_string(cl),
+                 threads, t, 200 / t, cpu, 200 / cpu, failed);
     }
   }
   omp_set_num_threads(2);
-  fmt::print("\n{:<15} {:>14} {:>12} {:>12} {:>10}  {}\n", "closure", "optimum p/D_b", "median (s)",
+  double load[3] = {0, 0, 0};
+  if (getloadavg(load, 3) > 0) fmt::print("load average {:.2f} (1 min)\n", load[0]);
+  fmt::print("\noptimize (discharge over pitch_ratio in [0.2, 8], 2 threads): wall median, min\n");
+  fmt::print("{:<15} {:>14} {:>12} {:>12} {:>10}  {}\n", "closure", "optimum p/D_b", "median (s)",
              "min (s)", "solves", "status");
   for (Closure cl : {Closure::frictionless, Closure::isotropic, Closure::darnell_mol,
                      Closure::lateral_stress, Closure::least_squares}) {

@@ -17,6 +17,7 @@
 
 #include <fmt/format.h>
 
+#include "design/process_pool.hpp"
 #include "screwflow/case_io.hpp"
 #include "screwflow/design.hpp"
 
@@ -79,18 +80,22 @@ class Problem {
   // unusable point: value 0 (the worst, every value is >= 0) and every constraint violated.
   Evaluation evaluate(const double* x) const {
     ++evaluations_;
-    Evaluation e;
-    SolveResult r;
     try {
-      r = solve_thread_safe(case_at(x));
+      return score(solve_thread_safe(case_at(x)));
     } catch (const std::exception&) {
-      e.violation = constraint_count();
-      return e;
+      return unusable();
     }
-    if (!r.usable()) {
-      e.violation = constraint_count();
-      return e;
-    }
+  }
+
+  Evaluation unusable() const {
+    Evaluation e;
+    e.violation = constraint_count();
+    return e;
+  }
+
+  Evaluation score(const SolveResult& r) const {
+    if (!r.usable()) return unusable();
+    Evaluation e;
     e.usable = true;
     e.discharge = r.discharge.bulk_m3_s;
     e.power = power_of(r);
@@ -99,6 +104,8 @@ class Problem {
     e.violation = std::max(0.0, power_constraint(e)) + std::max(0.0, discharge_constraint(e));
     return e;
   }
+
+  void count_evaluations(int n) const { evaluations_ += n; }
 
   // c(x) <= 0 forms, relative to the bound.
   double power_constraint(const Evaluation& e) const {
@@ -325,10 +332,31 @@ OptimizeResult optimize(const CaseSpec& base, const OptimizeOptions& o) {
             j == g - 1 ? ub[i] : lb[i] + (ub[i] - lb[i]) * static_cast<double>(j) / (g - 1);
       }
     }
+    // Solved together so that Ipopt closures can run in child processes (solve_all).
+    std::vector<CaseSpec> cases(xs.size());
+    std::vector<bool> valid(xs.size(), true);
+    for (std::size_t k = 0; k < xs.size(); ++k) {
+      try {
+        cases[k] = p.case_at(xs[k].data());
+      } catch (const std::exception&) {
+        valid[k] = false;
+      }
+    }
+    std::vector<const CaseSpec*> todo;
+    for (std::size_t k = 0; k < xs.size(); ++k)
+      if (valid[k]) todo.push_back(&cases[k]);
+    std::vector<std::exception_ptr> errors;
+    const std::vector<SolveResult> results = detail::solve_all(todo, errors);
+    p.count_evaluations(static_cast<int>(todo.size()));
     std::vector<Evaluation> es(xs.size());
-#pragma omp parallel for schedule(dynamic, 1)
-    for (long k = 0; k < total; ++k)
-      es[static_cast<std::size_t>(k)] = p.evaluate(xs[static_cast<std::size_t>(k)].data());
+    for (std::size_t k = 0, j = 0; k < xs.size(); ++k) {
+      if (!valid[k]) {
+        es[k] = p.unusable();
+        continue;
+      }
+      es[k] = errors[j] ? p.unusable() : p.score(results[j]);
+      ++j;
+    }
     for (std::size_t k = 0; k < xs.size(); ++k) best.offer(p, xs[k].data(), es[k]);
     for (std::size_t i = 0; i < n; ++i) {
       const double step = (ub[i] - lb[i]) / (g - 1);

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "design/process_pool.hpp"
 #include "screwflow/case_io.hpp"
 #include "screwflow/design.hpp"
 
@@ -59,21 +60,13 @@ std::vector<SweepPoint> run_sweep(const CaseSpec& base, const SweepSpec& spec) {
         points.push_back(std::move(p));
       }
 
-  // Each point is independent and written to its own slot: the result does not depend on the
-  // thread count or the schedule. Exceptions cannot leave an OpenMP region; keep the first.
-  const long n = static_cast<long>(points.size());
-  std::vector<std::exception_ptr> errors(points.size());
-#pragma omp parallel for schedule(dynamic, 1)
-  for (long i = 0; i < n; ++i) {
-    try {
-      points[static_cast<std::size_t>(i)].result =
-          solve_thread_safe(points[static_cast<std::size_t>(i)].spec);
-    } catch (...) {
-      errors[static_cast<std::size_t>(i)] = std::current_exception();
-    }
-  }
+  std::vector<const CaseSpec*> cases;
+  for (const auto& p : points) cases.push_back(&p.spec);
+  std::vector<std::exception_ptr> errors;
+  std::vector<SolveResult> results = detail::solve_all(cases, errors);
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
+  for (std::size_t i = 0; i < points.size(); ++i) points[i].result = std::move(results[i]);
   return points;
 }
 
