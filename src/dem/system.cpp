@@ -475,6 +475,27 @@ void System::step(bool record) {
   }
 }
 
+void System::set_threads(int threads) {
+  threads_ = std::max(1, threads);
+  cfg_.threads = threads_;
+  thread_buf_.resize(threads_);
+  for (int t = 1; t < threads_; ++t) thread_buf_[t].assign(6 * static_cast<std::size_t>(n_), 0.0);
+  thread_max_.assign(threads_, 0.0);
+}
+
+std::size_t System::memory_bytes() const {
+  std::size_t b = 0;
+  for (const auto* v : {&pos_, &vel_, &omg_, &force_, &base_radius_, &mass_, &inv_mass_,
+                        &inv_inertia_, &wall_shear_, &shear_, &pair_f_, &old_shear_, &build_pos_})
+    b += v->capacity() * sizeof(double);
+  for (const auto* v : {&cell_start_, &cell_fill_, &cell_items_, &particle_cell_, &start_, &nbr_,
+                        &count_, &old_start_, &old_nbr_})
+    b += v->capacity() * sizeof(int);
+  for (const auto& t : thread_buf_) b += t.capacity() * sizeof(double);
+  b += wall_rec_.capacity() * sizeof(WallRecord);
+  return b;
+}
+
 double System::kinetic_energy() const {
   double e = 0;
   for (int i = 0; i < n_; ++i) {

@@ -96,6 +96,11 @@ class System {
   const double* pair_history(int k) const { return &shear_[3 * k]; }
 
   StepDiagnostics diagnostics() const { return diag_; }
+  // Changes the thread count (results are then those of the new count). Allocates.
+  void set_threads(int threads);
+  int threads() const { return threads_; }
+  // Bytes held by the particle, list and thread arrays (capacity, not size).
+  std::size_t memory_bytes() const;
   // Kinetic energy (translation + rotation), J.
   double kinetic_energy() const;
 
