@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -35,7 +36,10 @@ struct Curve {
   std::string title;
   std::size_t first = 0, count = 0;  // points[first, first + count)
   const char* colour = "";
+  int style = 0;  // closure index: dash and point type
 };
+
+constexpr int kPointTypes[] = {7, 5, 9, 11, 13, 15, 4, 6};
 
 }  // namespace
 
@@ -49,15 +53,15 @@ std::string plot_terminal_for(const std::string& path) {
 std::string sweep_plot_script(const std::vector<SweepPoint>& points, const SweepSpec& spec,
                               const std::string& terminal, const std::string& output_path) {
   std::string s;
-  if (terminal == "svg") {
-    s +=
-        "set terminal svg size 900,1100 dynamic noenhanced font 'sans,12' background rgb 'white'\n";
-  } else {
-    s += "set terminal pngcairo size 900,1100 noenhanced font 'sans,11' background rgb 'white'\n";
-  }
-  s += "set output " + quoted(output_path) + "\n";
-  s += "set datafile missing '?'\n";
-  if (points.empty()) return s + "set title 'empty sweep'\nplot 0 notitle\n";
+  auto header = [&](int width, int right_margin) {
+    const std::string font =
+        terminal == "svg" ? "dynamic noenhanced font 'sans,12'" : "noenhanced font 'sans,11'";
+    return fmt::format(
+        "set terminal {} size {},1100 {} background rgb 'white'\nset output {}\n"
+        "set datafile missing '?'\nset rmargin {}\n",
+        terminal == "svg" ? "svg" : "pngcairo", width, font, quoted(output_path), right_margin);
+  };
+  if (points.empty()) return header(900, 10) + "set title 'empty sweep'\nplot 0 notitle\n";
 
   // Curves are runs of points.size() / n1 points (run_sweep order: closure, param2, param).
   const std::size_t n1 = spec.param.values().size();
@@ -70,9 +74,19 @@ std::string sweep_plot_script(const std::vector<SweepPoint>& points, const Sweep
     if (spec.param2)
       c.title += fmt::format(", {} = {:.6g}", points[first].values[1].first,
                              points[first].values[1].second);
-    c.colour = kColours[curves.size() % (sizeof kColours / sizeof kColours[0])];
+    // One colour per closure; with a second parameter one colour per its value and one dash and
+    // point type per closure.
+    const std::size_t n2 = spec.param2 ? spec.param2->values().size() : 1;
+    const std::size_t closure_index = curves.size() / n2;
+    const std::size_t colour_index = spec.param2 ? curves.size() % n2 : closure_index;
+    c.colour = kColours[colour_index % (sizeof kColours / sizeof kColours[0])];
+    c.style = static_cast<int>(spec.param2 ? closure_index : 0);
     curves.push_back(c);
   }
+  std::size_t longest = 12;
+  for (const auto& c : curves) longest = std::max(longest, c.title.size());
+  const int right_margin = static_cast<int>(longest) + 8;
+  s += header(620 + 9 * right_margin, right_margin);
 
   const bool absolute_power = points.front().spec.operation.barrel_pressure_pa.has_value();
   int object = 1;
@@ -132,7 +146,7 @@ std::string sweep_plot_script(const std::vector<SweepPoint>& points, const Sweep
        quoted(
            fmt::format("screwflow sweep: {}  (shaded: stick, circles: largest discharge)", name)) +
        "\n";
-  s += "set grid\nset key outside right top\nset lmargin 12\nset rmargin 30\n";
+  s += "set grid\nset key outside right top\nset lmargin 12\n";
   s += objects;
   s += "set xlabel " + quoted(points.front().values[0].first) + "\n";
 
@@ -144,8 +158,9 @@ std::string sweep_plot_script(const std::vector<SweepPoint>& points, const Sweep
     for (std::size_t ci = 0; ci < curves.size(); ++ci) {
       const Curve& c = curves[ci];
       if (ci) p += ", \\\n     ";
-      p += fmt::format("$D{} using 1:{} with linespoints lw 2 pt 7 ps 0.5 lc rgb '{}' title {}", ci,
-                       column, c.colour, quoted(c.title));
+      p += fmt::format(
+          "$D{} using 1:{} with linespoints lw 2 dt {} pt {} ps 0.5 lc rgb '{}' title {}", ci,
+          column, c.style + 1, kPointTypes[c.style % 8], c.colour, quoted(c.title));
       bool has_stick = false;
       for (std::size_t k = 0; k < c.count; ++k)
         has_stick = has_stick || points[c.first + k].result.status == Status::stick;
