@@ -39,6 +39,10 @@ void read_conveyor_section(Section& s, const Geometry& g, ConveyorOptions& c) {
   if (length && turns)
     s.fail("turns", format_number(*turns), "contradicts conveyor.length: give one of them");
   if (!length && !turns) s.fail("length", "(missing)", "is required (or conveyor.turns)");
+  if (turns && s.has("pitch_profile"))
+    s.fail("turns", format_number(*turns),
+           "cannot be combined with conveyor.pitch_profile (the length of n turns depends on the "
+           "profile): give conveyor.length");
   if (length) {
     s.require_positive("length", *length);
     c.length_m = *length;

@@ -1,0 +1,213 @@
+// screwflow characteristic CASE.toml --outlet-pressure A:B:N: mass flow against back-pressure
+// (convey at N evenly spaced outlet pressures from A to B Pa, plus the stall point when it lies in
+// [A, B]). CSV to stdout or --csv FILE; --plot FILE.{png,svg,pdf} draws it with gnuplot (which must
+// be on PATH; Debian package gnuplot-nox); --script FILE.gp writes the gnuplot script with the data
+// inline.
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "cli/common.hpp"
+#include "screwflow/transport.hpp"
+
+namespace screwflow::cli {
+
+namespace {
+
+constexpr double kDeg = 180.0 / kPi;
+
+struct CharacteristicArgs {
+  CaseArgs c;
+  std::string range;
+  std::string csv;
+  std::string plot;
+  std::string script;
+  bool json = false;
+};
+
+std::vector<double> parse_range(const std::string& text) {
+  const std::string rule = "--outlet-pressure must be A:B:N with 0 < A <= B (Pa) and N >= 1 points";
+  std::vector<std::string> parts;
+  std::stringstream ss(text);
+  for (std::string p; std::getline(ss, p, ':');) parts.push_back(p);
+  if (parts.size() != 3) throw UsageError(rule + " (got \"" + text + "\")");
+  double a = 0, b = 0;
+  long n = 0;
+  try {
+    std::size_t ia = 0, ib = 0, in = 0;
+    a = std::stod(parts[0], &ia);
+    b = std::stod(parts[1], &ib);
+    n = std::stol(parts[2], &in);
+    if (ia != parts[0].size() || ib != parts[1].size() || in != parts[2].size())
+      throw std::invalid_argument("trailing characters");
+  } catch (const std::exception&) {
+    throw UsageError(rule + " (got \"" + text + "\")");
+  }
+  if (!(a > 0) || !(b >= a) || n < 1 || n > 100000 || (n == 1 && b != a) || (n > 1 && b == a))
+    throw UsageError(rule + " (got \"" + text + "\")");
+  std::vector<double> p;
+  for (long k = 0; k < n; ++k) p.push_back(n == 1 ? a : a + (b - a) * k / (n - 1));
+  p.back() = b;
+  return p;
+}
+
+std::string characteristic_csv(const Characteristic& ch) {
+  std::string s =
+      "outlet_pressure_pa,pressure_ratio,status,stall_point,mass_flow_kg_s,discharge_m3_s,"
+      "phi_b_deg_inlet,phi_b_deg_outlet,torque_n_m,power_w\n";
+  for (const auto& pt : ch.points) {
+    const auto& r = pt.result;
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", pt.outlet_pressure_pa,
+                     pt.outlet_pressure_pa / ch.inlet_pressure_pa, to_string(r.status),
+                     pt.is_stall_point ? 1 : 0, r.mass_flow_kg_s, r.discharge_m3_s,
+                     r.phi_b_inlet_rad * kDeg, r.phi_b_outlet_rad * kDeg, r.torque_n_m, r.power_w);
+  }
+  return s;
+}
+
+nlohmann::json characteristic_json(const CaseSpec& c, const Characteristic& ch) {
+  nlohmann::json j;
+  j["name"] = c.name;
+  j["inlet_pressure_pa"] = ch.inlet_pressure_pa;
+  j["stall_outlet_pressure_pa"] = ch.stall_outlet_pressure_pa;
+  j["max_pressure_ratio"] = ch.max_pressure_ratio;
+  j["points"] = nlohmann::json::array();
+  for (const auto& pt : ch.points) {
+    const auto& r = pt.result;
+    j["points"].push_back({{"outlet_pressure_pa", pt.outlet_pressure_pa},
+                           {"pressure_ratio", pt.outlet_pressure_pa / ch.inlet_pressure_pa},
+                           {"status", to_string(r.status)},
+                           {"message", r.message},
+                           {"stall_point", pt.is_stall_point},
+                           {"mass_flow_kg_s", r.mass_flow_kg_s},
+                           {"discharge_m3_s", r.discharge_m3_s},
+                           {"phi_b_deg_inlet", r.phi_b_inlet_rad * kDeg},
+                           {"phi_b_deg_outlet", r.phi_b_outlet_rad * kDeg},
+                           {"torque_n_m", r.torque_n_m},
+                           {"power_w", r.power_w}});
+  }
+  return j;
+}
+
+// The gnuplot terminal for an output file, from its extension.
+std::string terminal_for(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".png") return "pngcairo size 900,600 noenhanced";
+  if (ext == ".svg") return "svg size 900,600 noenhanced";
+  if (ext == ".pdf") return "pdfcairo size 6in,4in noenhanced";
+  throw UsageError("--plot " + path + ": the file must end in .png, .svg or .pdf");
+}
+
+// A gnuplot script with the data inline; output_path empty leaves terminal and output to the
+// caller.
+std::string gnuplot_script(const CaseSpec& c, const Characteristic& ch, const std::string& terminal,
+                           const std::string& output_path) {
+  std::string s = "# screwflow characteristic: mass flow against outlet (back-)pressure\n";
+  s +=
+      fmt::format("# case {} ({}); inlet pressure {} Pa\n", c.name, c.source, ch.inlet_pressure_pa);
+  if (!terminal.empty()) s += "set terminal " + terminal + "\n";
+  if (!output_path.empty()) s += fmt::format("set output '{}'\n", output_path);
+  s += "$data << EOD\n";
+  for (const auto& pt : ch.points)
+    s += fmt::format("{} {} {}\n", pt.outlet_pressure_pa, pt.result.mass_flow_kg_s * 3600,
+                     pt.is_stall_point ? 1 : 0);
+  s += "EOD\n";
+  s += fmt::format("set title 'screwflow characteristic: {}'\n", c.name);
+  s += "set xlabel 'outlet pressure [Pa]'\nset ylabel 'mass flow [kg/h]'\nset grid\n";
+  s += "set key top right\nset yrange [0:*]\n";
+  s += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dashtype 2 lc rgb 'gray40'\n",
+                   ch.inlet_pressure_pa);
+  s +=
+      fmt::format("set label 'P_out = P_in' at {},graph 0.95 offset 0.5,0\n", ch.inlet_pressure_pa);
+  s += "plot $data using 1:2 with linespoints pt 7 ps 0.6 lw 2 title 'mass flow', \\\n";
+  s += "     $data using 1:($3 > 0 ? $2 : 1/0) with points pt 6 ps 2 lw 2 lc rgb 'red' title "
+       "'stall'\n";
+  if (!output_path.empty()) s += "unset output\n";
+  return s;
+}
+
+// Runs gnuplot on the script, writing to a temporary file next to path, then renames it over path.
+void run_gnuplot(const CaseSpec& c, const Characteristic& ch, const std::string& path) {
+  const std::string terminal = terminal_for(path);
+  const std::filesystem::path target(path);
+  const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : ".";
+  const std::filesystem::path tmp = dir / fmt::format(".{}.tmp.{}{}", target.filename().string(),
+                                                      ::getpid(), target.extension().string());
+  const std::string script = gnuplot_script(c, ch, terminal, tmp.string());
+  FILE* pipe = ::popen("gnuplot", "w");
+  if (!pipe) throw std::runtime_error("--plot: cannot start gnuplot");
+  std::fwrite(script.data(), 1, script.size(), pipe);
+  const int status = ::pclose(pipe);
+  std::error_code ec;
+  if (status != 0 || !std::filesystem::exists(tmp, ec)) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("--plot " + path + ": gnuplot failed (status " +
+                             std::to_string(status) +
+                             "); is gnuplot installed (Debian: gnuplot-nox)? --script FILE.gp "
+                             "writes the script instead");
+  }
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    throw UsageError("--plot " + path + ": cannot rename the plot into place: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void add_characteristic_command(CLI::App& app) {
+  auto args = std::make_shared<CharacteristicArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "characteristic",
+      "Mass flow against back-pressure: convey at outlet pressures A..B (N points) plus the stall "
+      "point; CSV, JSON and a gnuplot plot");
+  add_case_options(sub, args->c);
+  sub->add_option("--outlet-pressure", args->range, "Outlet pressures from A to B Pa, N points")
+      ->type_name("A:B:N")
+      ->required();
+  sub->add_option("--csv", args->csv, "Write the CSV to this file (atomically; default stdout)")
+      ->type_name("FILE.csv");
+  sub->add_flag("--json", args->json, "Print JSON to stdout instead of CSV");
+  sub->add_option("--plot", args->plot, "Draw the curve with gnuplot into this file")
+      ->type_name("FILE.{png,svg,pdf}");
+  sub->add_option("--script", args->script,
+                  "Write a gnuplot script with the data inline (atomically)")
+      ->type_name("FILE.gp");
+  sub->callback([args]() {
+    throw CLI::RuntimeError(guarded([&]() {
+      const std::vector<double> pressures = parse_range(args->range);
+      if (!args->plot.empty()) terminal_for(args->plot);  // reject a bad extension before solving
+      const CaseSpec c = load_case_args(args->c);
+      const Characteristic ch = characteristic(c, pressures);
+      const std::string csv = characteristic_csv(ch);
+      if (!args->csv.empty()) emit(args->csv, csv);
+      if (args->json) {
+        emit("", characteristic_json(c, ch).dump(2) + "\n");
+      } else if (args->csv.empty()) {
+        emit("", csv);
+      }
+      if (!args->script.empty()) emit(args->script, gnuplot_script(c, ch, "", ""));
+      if (!args->plot.empty()) run_gnuplot(c, ch, args->plot);
+      bool failed = false;
+      for (const auto& pt : ch.points)
+        if (pt.result.status == ConveyStatus::failed) {
+          failed = true;
+          std::cerr << "screwflow: characteristic: outlet pressure " << pt.outlet_pressure_pa
+                    << " Pa failed: " << pt.result.message << "\n";
+        }
+      std::cerr << fmt::format(
+          "screwflow: characteristic: stall at outlet pressure {:.6g} Pa (P_out / P_in = {:.6g})\n",
+          ch.stall_outlet_pressure_pa, ch.max_pressure_ratio);
+      return failed ? kExitFailed : kExitOk;
+    }));
+  });
+}
+
+}  // namespace screwflow::cli

@@ -1,0 +1,159 @@
+// screwflow convey CASE.toml: the pressure along the screw between the inlet and the outlet
+// pressure
+// ([conveyor]), the mass flow that meets both, phi_b along the screw, torque and power.
+
+#include <iostream>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "cli/common.hpp"
+#include "cli/result_json.hpp"
+#include "screwflow/transport.hpp"
+
+namespace screwflow::cli {
+
+namespace {
+
+constexpr double kDeg = 180.0 / kPi;
+
+struct ConveyArgs {
+  CaseArgs c;
+  bool json = false;
+  std::string out;
+  std::string csv;
+  int points = 101;
+};
+
+std::vector<double> degrees(const std::vector<double>& rad) {
+  std::vector<double> d;
+  d.reserve(rad.size());
+  for (double x : rad) d.push_back(x * kDeg);
+  return d;
+}
+
+nlohmann::json convey_json(const CaseSpec& c, const ConveyResult& r) {
+  nlohmann::json j;
+  j["name"] = r.name;
+  j["closure"] = to_string(r.closure);
+  j["requested_closure"] = to_string(c.model.closure);
+  j["status"] = to_string(r.status);
+  j["message"] = r.message;
+  j["mass_flow_kg_s"] = r.mass_flow_kg_s;
+  j["discharge_m3_s"] = r.discharge_m3_s;
+  j["inlet_discharge_m3_s"] = r.inlet_discharge_m3_s;
+  j["phi_b_deg_inlet"] = r.phi_b_inlet_rad * kDeg;
+  j["phi_b_deg_outlet"] = r.phi_b_outlet_rad * kDeg;
+  j["max_pressure_ratio"] = r.max_pressure_ratio;
+  j["stall_outlet_pressure_pa"] = r.stall_outlet_pressure_pa;
+  j["inlet_pressure_pa"] = r.inlet_pressure_pa;
+  j["outlet_pressure_pa"] = r.outlet_pressure_pa;
+  j["pressure_ratio"] = r.outlet_pressure_pa / r.inlet_pressure_pa;
+  j["length_m"] = r.length_m;
+  j["turns"] = r.turns;
+  j["torque_n_m"] = r.torque_n_m;
+  j["power_w"] = r.power_w;
+  const auto& p = r.profile;
+  j["profile"] = {{"z_m", p.z_m},
+                  {"pressure_pa", p.pressure_pa},
+                  {"phi_b_deg", degrees(p.phi_b_rad)},
+                  {"solid_fraction", p.solid_fraction},
+                  {"axial_velocity_m_s", p.axial_velocity_m_s},
+                  {"pitch_m", p.pitch_m},
+                  {"shaft_diameter_m", p.shaft_diameter_m}};
+  j["solver"] = {
+      {"integrations", r.root_iterations}, {"ode_steps", r.ode_steps}, {"seconds", r.seconds}};
+  j["case"] = case_json(c);
+  j["case"]["conveyor"] = {{"length_m", c.conveyor.length_m},
+                           {"inlet_pressure_pa", c.conveyor.inlet_pressure_pa},
+                           {"outlet_pressure_pa", c.conveyor.outlet_pressure_pa},
+                           {"compressibility", c.conveyor.compressibility},
+                           {"reference_pressure_pa", c.conveyor.reference_pressure_pa}};
+  return j;
+}
+
+std::string profile_csv(const ConveyResult& r) {
+  const auto& p = r.profile;
+  std::string s =
+      "z_m,pressure_pa,phi_b_deg,solid_fraction,axial_velocity_m_s,pitch_m,shaft_diameter_m\n";
+  for (std::size_t i = 0; i < p.z_m.size(); ++i)
+    s += fmt::format("{},{},{},{},{},{},{}\n", p.z_m[i], p.pressure_pa[i], p.phi_b_rad[i] * kDeg,
+                     p.solid_fraction[i], p.axial_velocity_m_s[i], p.pitch_m[i],
+                     p.shaft_diameter_m[i]);
+  return s;
+}
+
+std::string convey_table(const CaseSpec& c, const ConveyResult& r) {
+  std::string s;
+  auto row = [&](const char* label, double v, const char* unit) {
+    s += fmt::format("  {:<36} {:>14.6g} {}\n", label, v, unit);
+  };
+  s += fmt::format("screwflow convey: {}  ({})\n\n", c.name, c.source);
+  s += fmt::format("Results  (closure: {}, status: {})\n", to_string(r.closure),
+                   to_string(r.status));
+  s += fmt::format("  {}\n", r.message);
+  row("length", r.length_m, "m");
+  row("turns", r.turns, "-");
+  row("inlet pressure", r.inlet_pressure_pa, "Pa");
+  row("outlet pressure (requested)", r.outlet_pressure_pa, "Pa");
+  row("largest pressure ratio (stall)", r.max_pressure_ratio, "-");
+  row("stall outlet pressure", r.stall_outlet_pressure_pa, "Pa");
+  row("mass flow", r.mass_flow_kg_s * 3600, "kg/h");
+  row("bulk discharge at the outlet", r.discharge_m3_s * 3600, "m^3/h");
+  row("bulk discharge at the inlet", r.inlet_discharge_m3_s * 3600, "m^3/h");
+  row("phi_b at the inlet", r.phi_b_inlet_rad * kDeg, "deg");
+  row("phi_b at the outlet", r.phi_b_outlet_rad * kDeg, "deg");
+  row("drive torque", r.torque_n_m, "N m");
+  row("drive power", r.power_w, "W");
+  const auto& p = r.profile;
+  if (!p.z_m.empty()) {
+    s += "\nAlong the screw\n";
+    s += fmt::format("  {:>10} {:>14} {:>10} {:>8} {:>12} {:>10} {:>10}\n", "z [m]", "P [Pa]",
+                     "phi_b [deg]", "nu", "V_a [m/s]", "pitch [m]", "D_s [m]");
+    const std::size_t n = p.z_m.size(), stride = std::max<std::size_t>(1, (n - 1) / 10);
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < n; i += stride) rows.push_back(i);
+    if (rows.back() != n - 1) rows.push_back(n - 1);  // always end on the outlet
+    for (std::size_t i : rows)
+      s += fmt::format("  {:>10.4g} {:>14.6g} {:>10.4f} {:>8.4f} {:>12.5g} {:>10.4g} {:>10.4g}\n",
+                       p.z_m[i], p.pressure_pa[i], p.phi_b_rad[i] * kDeg, p.solid_fraction[i],
+                       p.axial_velocity_m_s[i], p.pitch_m[i], p.shaft_diameter_m[i]);
+  }
+  return s;
+}
+
+}  // namespace
+
+void add_convey_command(CLI::App& app) {
+  auto args = std::make_shared<ConveyArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "convey",
+      "Pressure and phi_b along the screw between conveyor.inlet_pressure and "
+      "conveyor.outlet_pressure, the mass flow that meets both (CVODE), torque and power");
+  add_case_options(sub, args->c);
+  sub->add_flag("--json", args->json, "Print one JSON object to stdout instead of the table");
+  sub->add_option("--out", args->out, "Also write the JSON object to this file (atomically)")
+      ->type_name("FILE.json");
+  sub->add_option("--csv", args->csv, "Write the profile along the screw as CSV (atomically)")
+      ->type_name("FILE.csv");
+  sub->add_option("--points", args->points, "Profile points along the screw (ends included)")
+      ->check(CLI::Range(2, 100000));
+  sub->callback([args]() {
+    throw CLI::RuntimeError(guarded([&]() {
+      const CaseSpec c = load_case_args(args->c);
+      ConveyOptions o;
+      o.profile_points = args->points;
+      const ConveyResult r = convey(c, o);
+      const nlohmann::json j = convey_json(c, r);
+      require_finite(j);
+      if (!args->out.empty()) emit(args->out, j.dump(2) + "\n");
+      if (!args->csv.empty()) emit(args->csv, profile_csv(r));
+      emit("", args->json ? j.dump(2) + "\n" : convey_table(c, r));
+      if (r.status != ConveyStatus::converged)
+        std::cerr << "screwflow: convey " << to_string(r.status) << ": " << r.message << "\n";
+      return r.usable() ? kExitOk : kExitFailed;
+    }));
+  });
+}
+
+}  // namespace screwflow::cli

@@ -1,0 +1,392 @@
+// convey(): the mass flow that meets both end pressures, and the characteristic curve.
+//
+// Root finding: F(m) = ln P(L; m) - ln(P_out / P_in) is one smooth scalar function of one scalar
+// unknown, and it decreases monotonically in m (more flow -> larger V_a -> larger phi_b at every
+// section, and beta decreases in phi_b because d/dphi [cos(phi) - K sin(phi)] = -sin(phi) - K
+// cos(phi) < 0 for K > 0). Its range is known in advance: F(0) > 0 unless the screw stalls, and the
+// plunger limit V_a = omega h bounds m from above. So a bracketed scalar root (Brent's method,
+// after bracketing by doubling and bisection against the plunger limit) is guaranteed to converge
+// and needs no Jacobian; KINSOL would solve the same 1x1 system by Newton iterations without the
+// bracket's guarantee, and each residual is a full CVODE integration anyway.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "screwflow/case_io.hpp"
+#include "transport/internal.hpp"
+
+namespace screwflow {
+
+namespace {
+
+void validate_convey(const CaseSpec& c, const ConveyOptions& o) {
+  const std::string file = c.source.empty() ? "(case)" : c.source;
+  const auto bad = [&](const std::string& key, const std::string& value, const std::string& rule) {
+    throw InputError(file, key, value, rule);
+  };
+  const auto num = [](double v) { return fmt::format("{}", v); };
+  const auto& v = c.conveyor;
+  if (!v.present)
+    bad("conveyor", "(missing)",
+        "section [conveyor] (length, inlet_pressure, outlet_pressure) is required by convey");
+  if (!(v.length_m > 0) || !std::isfinite(v.length_m))
+    bad("conveyor.length", num(v.length_m), "must be > 0");
+  if (!(v.inlet_pressure_pa > 0) || !std::isfinite(v.inlet_pressure_pa))
+    bad("conveyor.inlet_pressure", num(v.inlet_pressure_pa), "must be > 0 (Pa)");
+  if (!(v.outlet_pressure_pa > 0) || !std::isfinite(v.outlet_pressure_pa))
+    bad("conveyor.outlet_pressure", num(v.outlet_pressure_pa), "must be > 0 (Pa)");
+  if (!(v.reference_pressure_pa > 0))
+    bad("conveyor.reference_pressure", num(v.reference_pressure_pa), "must be > 0 (Pa)");
+  if (!std::isfinite(v.compressibility))
+    bad("conveyor.compressibility", num(v.compressibility), "must be a finite number");
+  const auto& f = c.friction;
+  if (f.barrel == 0 && f.shaft == 0 && f.flight == 0)
+    bad("friction", "all 0",
+        "at least one friction coefficient must be > 0 (with no friction at all phi_b is "
+        "undetermined)");
+  const Closure cl = with_effective_closure(c).model.closure;
+  if (cl != Closure::frictionless && cl != Closure::isotropic && cl != Closure::lateral_stress)
+    bad("model.closure", to_string(cl),
+        "convey supports the closed-form closures frictionless, isotropic and lateral-stress");
+  for (const AxialProfile* p : {&v.pitch_profile, &v.shaft_diameter_profile}) {
+    if (p->z_m.size() != p->value.size())
+      bad("conveyor profile", "(size mismatch)", "z and value sizes differ");
+    if (!p->empty() && (p->z_m.front() > 0 || p->z_m.back() < v.length_m))
+      bad(p == &v.pitch_profile ? "conveyor.pitch_profile" : "conveyor.shaft_diameter_profile",
+          "[" + num(p->z_m.front()) + " ... " + num(p->z_m.back()) + "]",
+          "must cover z from 0 to the conveyor length " + num(v.length_m) + " m");
+  }
+  for (double pitch : v.pitch_profile.value)
+    if (!(pitch > 0)) bad("conveyor.pitch_profile", num(pitch), "pitch values must be > 0");
+  for (double d : v.shaft_diameter_profile.value)
+    if (!(d >= 0 && d < 2 * c.geometry.barrel_radius_m))
+      bad("conveyor.shaft_diameter_profile", num(d),
+          "shaft diameters must be >= 0 and below the barrel diameter");
+  for (const auto& [key, pressure] :
+       {std::pair<const char*, double>{"conveyor.inlet_pressure", v.inlet_pressure_pa},
+        {"conveyor.outlet_pressure", v.outlet_pressure_pa}}) {
+    const double nu = solid_fraction_at(c, pressure);
+    if (!(nu > 0 && nu <= 1))
+      bad("conveyor.compressibility", num(v.compressibility),
+          fmt::format("gives nu({} = {} Pa) = nu_0 + C ln(P / P_0) = {:.6g}, outside (0, 1]", key,
+                      pressure, nu));
+  }
+  const std::string opt = "(convey options)";
+  if (!(o.relative_tolerance > 0) || !(o.absolute_tolerance > 0) || !(o.mass_flow_tolerance >= 0))
+    throw InputError(opt, "tolerances",
+                     num(o.relative_tolerance) + ", " + num(o.absolute_tolerance), "must be > 0");
+  if (o.profile_points < 2)
+    throw InputError(opt, "profile_points", std::to_string(o.profile_points), "must be >= 2");
+  if (o.max_root_iterations < 1 || o.max_ode_steps < 1)
+    throw InputError(opt, "max_root_iterations", std::to_string(o.max_root_iterations),
+                     "must be >= 1");
+}
+
+// int_0^L dz / p(z), exact for piecewise-linear p.
+double count_turns(const CaseSpec& c) {
+  double turns = 0, a = 0;
+  for (double b : segment_ends(c)) {
+    const double pa = geometry_at(c, a).pitch_m, pb = geometry_at(c, b).pitch_m;
+    const double rel = std::abs(pb - pa) / (pa + pb);
+    turns += rel < 1e-8 ? 2 * (b - a) / (pa + pb) : (b - a) * std::log(pb / pa) / (pb - pa);
+    a = b;
+  }
+  return turns;
+}
+
+// The sections where the flights could self-lock: D = G1 - mu_w h G0 is linear in z between nodes
+// for both push shapes (closed_form.cpp), so the nodes and the ends decide.
+std::optional<double> self_locking_z(const CaseSpec& c) {
+  std::vector<double> zs{0.0};
+  for (double z : segment_ends(c)) zs.push_back(z);
+  for (double z : zs)
+    if (!std::isfinite(pressure_growth_rate(geometry_at(c, z), c.friction, c.model, 0.0))) return z;
+  return std::nullopt;
+}
+
+// An upper estimate of the plunger-limited mass flow, rho_p nu(P_in) omega min_z(A h).
+double plunger_mass_flow(const CaseSpec& c) {
+  double m = std::numeric_limits<double>::infinity();
+  const int n = 256;
+  std::vector<double> zs = segment_ends(c);
+  for (int k = 0; k <= n; ++k) zs.push_back(c.conveyor.length_m * k / n);
+  for (double z : zs) {
+    const Geometry g = geometry_at(c, z);
+    m = std::min(m, g.annulus_area_m2() * g.lead_m());
+  }
+  return c.material.particle_density_kg_m3 * solid_fraction_at(c, c.conveyor.inlet_pressure_pa) *
+         c.operation.speed_rad_s * m;
+}
+
+// F(m) = ln P(L; m) - ln(P_out / P_in), extended to +inf where the pressure rose out of the model's
+// range (too little flow) and -inf where the flow is too large for it (plunger limit, nu <= 0). F
+// is monotone in m on the whole extended range (comparison theorem: d ln P/dz decreases with m at
+// every z and P), so a bracket [lo, hi] with F(lo) > 0 >= F(hi) is kept by bisection while an end
+// is infinite, then by Brent's method.
+struct Evaluation {
+  bool ok = false;  // false: CVODE failed for a reason other than the model's range
+  double f = 0.0;
+  bool finite() const { return std::isfinite(f); }
+};
+
+void fill_from_profile(const CaseSpec& c, const PressureIntegration& pi, ConveyResult& r) {
+  r.profile = pi.profile;
+  r.torque_n_m = pi.torque_n_m;
+  r.power_w = c.operation.speed_rad_s * pi.torque_n_m;
+  const auto& p = r.profile;
+  if (p.z_m.empty()) return;
+  r.phi_b_inlet_rad = p.phi_b_rad.front();
+  r.phi_b_outlet_rad = p.phi_b_rad.back();
+  const double rho = c.material.particle_density_kg_m3;
+  r.inlet_discharge_m3_s = r.mass_flow_kg_s / (rho * p.solid_fraction.front());
+  r.discharge_m3_s = r.mass_flow_kg_s / (rho * p.solid_fraction.back());
+}
+
+}  // namespace
+
+ConveyResult convey(const CaseSpec& c_in, const ConveyOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  validate_convey(c_in, o);
+  const CaseSpec c = with_effective_closure(c_in);
+  const auto& v = c.conveyor;
+  ConveyResult r;
+  r.name = c.name;
+  r.closure = c.model.closure;
+  r.inlet_pressure_pa = v.inlet_pressure_pa;
+  r.outlet_pressure_pa = v.outlet_pressure_pa;
+  r.length_m = v.length_m;
+  r.turns = count_turns(c);
+  const auto finish = [&]() -> ConveyResult& {
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  };
+  const auto fail = [&](std::string message) -> ConveyResult& {
+    r.status = ConveyStatus::failed;
+    r.message = std::move(message);
+    r.mass_flow_kg_s = 0;
+    return finish();
+  };
+
+  if (const auto z = self_locking_z(c)) {
+    r.status = ConveyStatus::stall;
+    r.max_pressure_ratio = 0.0;
+    r.message = fmt::format(
+        "the flights self-lock at z = {:.6g} m (pitch {:.6g} m): the screw cannot push the plug at "
+        "all "
+        "(stall)",
+        *z, geometry_at(c, *z).pitch_m);
+    return finish();
+  }
+
+  const double ln_req = std::log(v.outlet_pressure_pa / v.inlet_pressure_pa);
+  std::string cvode_failure;            // a CVODE failure that is not a range violation
+  std::string high_reason, low_reason;  // why the last +inf / -inf evaluation left the range
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto eval = [&](double m) {
+    const PressureIntegration pi = integrate_pressure(c, m, o, false);
+    ++r.root_iterations;
+    r.ode_steps += pi.steps;
+    Evaluation e;
+    e.ok = pi.ok || pi.out_of_range != 0;
+    e.f = pi.ln_pressure_ratio - ln_req;
+    const std::string why = fmt::format("at {:.6g} kg/s, z = {:.6g} m, P = {:.6g} Pa: {}", m,
+                                        pi.failure_z_m, pi.failure_pressure_pa, pi.message);
+    if (pi.out_of_range > 0) {
+      e.f = inf;
+      high_reason = why;
+    } else if (pi.out_of_range < 0) {
+      e.f = -inf;
+      low_reason = why;
+    } else if (!pi.ok) {
+      cvode_failure = fmt::format("at {:.6g} kg/s: {}", m, pi.message);
+    }
+    return e;
+  };
+
+  // Zero flow: phi_b = 0 at every section, the largest pressure rise the screw holds (nu does not
+  // enter at zero flow).
+  const Evaluation e0 = eval(0.0);
+  if (!e0.ok || !e0.finite())
+    return fail("integration at zero flow failed: " +
+                (cvode_failure.empty() ? high_reason + low_reason : cvode_failure));
+  const double ln_max = e0.f + ln_req;
+  r.max_pressure_ratio = std::exp(ln_max);
+  r.stall_outlet_pressure_pa = v.inlet_pressure_pa * r.max_pressure_ratio;
+  // Stall when the requested ratio is at or above the zero-flow ratio (within rounding of the
+  // logs).
+  const double rounding =
+      8 * std::numeric_limits<double>::epsilon() * (std::abs(ln_max) + std::abs(ln_req) + 1);
+  if (e0.f <= rounding) {
+    r.status = ConveyStatus::stall;
+    r.message = fmt::format(
+        "stall: the screw holds at most P_out / P_in = {:.6g} (outlet {:.6g} Pa) at zero flow; "
+        "{:.6g} was asked for (outlet {:.6g} Pa). The profile is the zero-flow one.",
+        r.max_pressure_ratio, r.stall_outlet_pressure_pa, std::exp(ln_req), v.outlet_pressure_pa);
+    const PressureIntegration pi = integrate_pressure(c, 0.0, o, true);
+    fill_from_profile(c, pi, r);
+    return finish();
+  }
+
+  // Bracket: lo has F > 0; grow hi from the plunger estimate until F(hi) <= 0.
+  double lo = 0.0, flo = e0.f, hi = plunger_mass_flow(c);
+  Evaluation ehi = eval(hi);
+  for (int k = 0; ehi.ok && ehi.f > 0; ++k) {
+    if (k > 60 || r.root_iterations > o.max_root_iterations)
+      return fail("could not bracket the mass flow (F > 0 up to " + fmt::format("{:.6g}", hi) +
+                  " kg/s)");
+    lo = hi;
+    flo = ehi.f;
+    hi *= 2;
+    ehi = eval(hi);
+  }
+  // Bisect while an end is infinite.
+  while (ehi.ok && (!std::isfinite(flo) || !ehi.finite())) {
+    if (hi - lo <= 1e-12 * hi || r.root_iterations > o.max_root_iterations) {
+      if (std::isfinite(flo))
+        return fail(fmt::format(
+            "no mass flow meets the end pressures within the model: up to {:.9g} kg/s the outlet "
+            "pressure only falls to {:.6g} Pa, above the requested {:.6g} Pa, and more flow leaves "
+            "the model's range ({}): feeding pressure too high for the back-pressure",
+            lo, v.inlet_pressure_pa * std::exp(flo + ln_req), v.outlet_pressure_pa, low_reason));
+      return fail(fmt::format(
+          "no mass flow meets the end pressures within the model: below {:.9g} kg/s the pressure "
+          "leaves the model's range ({}){}",
+          hi, high_reason, std::isfinite(ehi.f) ? "" : "; above it: " + low_reason));
+    }
+    const double mid = 0.5 * (lo + hi);
+    const Evaluation em = eval(mid);
+    if (!em.ok) return fail("CVODE failed: " + cvode_failure);
+    if (em.f > 0) {
+      lo = mid;
+      flo = em.f;
+    } else {
+      hi = mid;
+      ehi = em;
+    }
+  }
+  if (!ehi.ok) return fail("CVODE failed: " + cvode_failure);
+  const double fhi = ehi.f;
+
+  // Brent's method (as in Numerical Recipes' zbrent) on [lo, hi], F(lo) > 0 >= F(hi). Stops when
+  // half the bracket is below 2 eps |m| + mass_flow_tolerance |m| / 2, or F = 0 exactly.
+  double a = lo, b = hi, fa = flo, fb = fhi, cc = b, fc = fb, d = b - a, e = d;
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  bool converged = false;
+  while (r.root_iterations <= o.max_root_iterations) {
+    if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) {
+      cc = a;
+      fc = fa;
+      e = d = b - a;
+    }
+    if (std::abs(fc) < std::abs(fb)) {
+      a = b;
+      b = cc;
+      cc = a;
+      fa = fb;
+      fb = fc;
+      fc = fa;
+    }
+    const double tol1 = 2 * eps * std::abs(b) + 0.5 * o.mass_flow_tolerance * std::abs(b) + 1e-300;
+    const double xm = 0.5 * (cc - b);
+    if (std::abs(xm) <= tol1 || fb == 0) {
+      converged = true;
+      break;
+    }
+    if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
+      const double s = fb / fa;
+      double p, q;
+      if (a == cc) {
+        p = 2 * xm * s;
+        q = 1 - s;
+      } else {
+        const double qq = fa / fc, rr = fb / fc;
+        p = s * (2 * xm * qq * (qq - rr) - (b - a) * (rr - 1));
+        q = (qq - 1) * (rr - 1) * (s - 1);
+      }
+      if (p > 0) q = -q;
+      p = std::abs(p);
+      if (2 * p < std::min(3 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
+        e = d;
+        d = p / q;
+      } else {
+        d = xm;
+        e = d;
+      }
+    } else {
+      d = xm;
+      e = d;
+    }
+    a = b;
+    fa = fb;
+    b += std::abs(d) > tol1 ? d : std::copysign(tol1, xm);
+    const Evaluation eb = eval(b);
+    if (!eb.ok || !eb.finite())
+      return fail("the integration failed inside the bracket at m = " + fmt::format("{:.9g}", b) +
+                  " kg/s" + (cvode_failure.empty() ? "" : ": " + cvode_failure));
+    fb = eb.f;
+  }
+  if (!converged)
+    return fail(
+        fmt::format("the mass-flow root did not converge in {} integrations (bracket {:.9g} "
+                    "... {:.9g} kg/s)",
+                    o.max_root_iterations, std::min(b, cc), std::max(b, cc)));
+
+  r.mass_flow_kg_s = b;
+  const PressureIntegration pi = integrate_pressure(c, b, o, true);
+  if (!pi.ok) return fail("the final integration failed: " + pi.message);
+  fill_from_profile(c, pi, r);
+  r.status = ConveyStatus::converged;
+  r.message = fmt::format(
+      "converged: mass flow {:.9g} kg/s meets P_out / P_in = {:.6g} (residual "
+      "ln P(L) - ln P_out = {:.3g}) after {} integrations",
+      b, std::exp(ln_req), fb, r.root_iterations);
+  return finish();
+}
+
+Characteristic characteristic(const CaseSpec& c, std::vector<double> outlet_pressures_pa,
+                              const ConveyOptions& o) {
+  for (double p : outlet_pressures_pa)
+    if (!(p > 0) || !std::isfinite(p))
+      throw InputError(c.source.empty() ? "(case)" : c.source, "outlet pressure",
+                       fmt::format("{}", p), "must be > 0 (Pa)");
+  std::sort(outlet_pressures_pa.begin(), outlet_pressures_pa.end());
+  outlet_pressures_pa.erase(std::unique(outlet_pressures_pa.begin(), outlet_pressures_pa.end()),
+                            outlet_pressures_pa.end());
+  Characteristic ch;
+  ch.inlet_pressure_pa = c.conveyor.inlet_pressure_pa;
+  auto at = [&](double p, bool stall_point) {
+    CaseSpec ci = c;
+    ci.conveyor.outlet_pressure_pa = p;
+    CharacteristicPoint pt;
+    pt.outlet_pressure_pa = p;
+    pt.is_stall_point = stall_point;
+    pt.result = convey(ci, o);
+    return pt;
+  };
+  for (double p : outlet_pressures_pa) ch.points.push_back(at(p, false));
+  if (ch.points.empty()) return ch;
+  ch.max_pressure_ratio = ch.points.front().result.max_pressure_ratio;
+  ch.stall_outlet_pressure_pa = ch.points.front().result.stall_outlet_pressure_pa;
+  const double ps = ch.stall_outlet_pressure_pa;
+  const bool inside =
+      ps > 0 && ps >= outlet_pressures_pa.front() && ps <= outlet_pressures_pa.back();
+  const bool listed = std::find(outlet_pressures_pa.begin(), outlet_pressures_pa.end(), ps) !=
+                      outlet_pressures_pa.end();
+  if (inside && !listed) {
+    const auto pos =
+        std::find_if(ch.points.begin(), ch.points.end(),
+                     [&](const CharacteristicPoint& q) { return q.outlet_pressure_pa > ps; });
+    ch.points.insert(pos, at(ps, true));
+  } else if (listed) {
+    for (auto& q : ch.points)
+      if (q.outlet_pressure_pa == ps) q.is_stall_point = true;
+  }
+  return ch;
+}
+
+}  // namespace screwflow
