@@ -66,8 +66,9 @@ double solid_fraction_at(const CaseSpec& c, double pressure_pa);
 // phi_b = pi/2 at the plunger limit V_a = omega h; V_a in [0, omega h].
 double phi_b_from_axial_velocity(const Geometry& g, double omega_rad_s, double axial_velocity_m_s);
 
-// beta = d ln P / dpsi at plug angle phi_b (1/rad) for the closure in m (frictionless, isotropic or
-// lateral-stress). +infinity marks self-locking flights (no push can drive the plug).
+// beta = d ln P / dpsi at plug angle phi_b (1/rad) for the closure in m (frictionless, isotropic,
+// lateral-stress, or darnell-mol with its own textbook pressure term; needs mu_b > 0). +infinity
+// marks self-locking flights (no push can drive the plug).
 double pressure_growth_rate(const Geometry& g, const Friction& f, const ModelOptions& m,
                             double phi_b_rad);
 

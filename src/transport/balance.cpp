@@ -95,6 +95,18 @@ double pressure_growth_rate(const Geometry& g, const Friction& f, const ModelOpt
                             double phi_b_rad) {
   // K and M1 = mu_b M0 from the fully developed closed form with mu_b = 1 (K does not depend on
   // mu_b and M0 is proportional to 1 / mu_b).
+  if (m.closure == Closure::darnell_mol) {
+    // Darnell and Mol's M gains c ln(P2 / P1) / z_b over a down-channel length z_b at the barrel
+    // (closed_form.hpp), so locally d ln P / dz_b = (cos(phi) - K sin(phi) - M0) / c; with
+    // dz = sin(th_b) dz_b and dpsi = dz / h: beta = h (cos(phi) - K sin(phi) - M0) / (c sin(th_b)).
+    // Needs mu_b > 0 (convey checks it).
+    const ClosedForm base = darnell_mol_coefficients(g, f, 0.0, 1.0);
+    if (base.self_locking || !std::isfinite(base.m)) return std::numeric_limits<double>::infinity();
+    const double c = darnell_mol_coefficients(g, f, 1.0, 1.0).m - base.m;
+    const double h = g.lead_m();
+    const double sin_thb = h / std::hypot(h, g.barrel_radius_m);
+    return h * (std::cos(phi_b_rad) - base.k * std::sin(phi_b_rad) - base.m) / (c * sin_thb);
+  }
   Friction unit = f;
   unit.barrel = 1.0;
   double lateral = 1.0;

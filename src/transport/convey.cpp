@@ -50,9 +50,13 @@ void validate_convey(const CaseSpec& c, const ConveyOptions& o) {
         "at least one friction coefficient must be > 0 (with no friction at all phi_b is "
         "undetermined)");
   const Closure cl = with_effective_closure(c).model.closure;
-  if (cl != Closure::frictionless && cl != Closure::isotropic && cl != Closure::lateral_stress)
+  if (cl != Closure::frictionless && cl != Closure::isotropic && cl != Closure::lateral_stress &&
+      cl != Closure::darnell_mol)
     bad("model.closure", to_string(cl),
-        "convey supports the closed-form closures frictionless, isotropic and lateral-stress");
+        "convey supports the closed-form closures frictionless, isotropic, lateral-stress and "
+        "darnell-mol");
+  if (cl == Closure::darnell_mol && !(f.barrel > 0))
+    bad("friction.barrel", num(f.barrel), "must be > 0 for the darnell-mol closure in convey");
   for (const AxialProfile* p : {&v.pitch_profile, &v.shaft_diameter_profile}) {
     if (p->z_m.size() != p->value.size())
       bad("conveyor profile", "(size mismatch)", "z and value sizes differ");

@@ -150,8 +150,31 @@ TEST_CASE("ConstantGeometryReproducesTheExponentialClosedForm", "[transport]") {
   }
 }
 
+TEST_CASE("DarnellMolConveyMatchesItsTextbookPressureTerm", "[transport]") {
+  // Constant geometry: Darnell and Mol's cos(phi) - K sin(phi) = M with the ln(P2/P1) term over the
+  // down-channel length z_b = L / sin(th_b) at the barrel.
+  for (double ratio : {0.8, 2.0, 10.0}) {
+    CaseSpec c = make_case(Closure::darnell_mol, 0.3, 0.3, 5, 1000, 1000 * ratio);
+    const Geometry& g = c.geometry;
+    const double sin_thb = g.lead_m() / std::hypot(g.lead_m(), g.barrel_radius_m);
+    const ClosedForm cf =
+        darnell_mol_coefficients(g, c.friction, std::log(ratio), c.conveyor.length_m / sin_thb);
+    const auto phi = solve_closed_form(cf.k, cf.m);
+    REQUIRE(phi);
+    const ConveyResult r = convey(c);
+    REQUIRE(r.status == ConveyStatus::converged);
+    CHECK(r.phi_b_inlet_rad == Approx(*phi).epsilon(1e-8));
+    const double va = scaled_axial_velocity(g, *phi) * c.operation.speed_rad_s * g.barrel_radius_m;
+    CHECK(r.mass_flow_kg_s == Approx(2500 * 0.6 * va * g.annulus_area_m2()).epsilon(1e-8));
+  }
+  CaseSpec c = make_case(Closure::darnell_mol, 0.3, 0.3, 5, 1000, 1000);
+  c.friction.barrel = 0;
+  CHECK_THROWS_AS(convey(c), InputError);
+}
+
 TEST_CASE("EqualEndPressuresReproduceTheFullyDevelopedSolve", "[transport]") {
-  for (Closure cl : {Closure::isotropic, Closure::lateral_stress, Closure::frictionless}) {
+  for (Closure cl :
+       {Closure::isotropic, Closure::lateral_stress, Closure::frictionless, Closure::darnell_mol}) {
     for (double compressibility : {0.0, 0.02}) {
       CaseSpec c = make_case(cl, 0.3, 0.2, 3, 5000, 5000);
       c.conveyor.compressibility = compressibility;
