@@ -74,7 +74,12 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
   const ContactSet& k = plan.contact;
   const InitialPacking pk = initial_packing(c);
   plan.particles = static_cast<long long>(pk.particles.size());
-  plan.time_step_s = k.time_step_s;
+  const double omega = c.operation.speed_rad_s;
+  const double period_s = 2.0 * kPi / omega;
+  // A whole number of steps per turn, as screwflow dem: dt = 2 pi / (omega n_turn) <= dt0.
+  plan.steps_per_turn = static_cast<long long>(std::ceil(period_s / k.time_step_s));
+  plan.time_step_s = period_s / static_cast<double>(plan.steps_per_turn);
+  plan.contact.time_step_s = plan.time_step_s;
   plan.free_volume_m3 = pk.free_volume_m3;
   plan.solid_fraction = pk.solid_fraction;
   plan.growth_start = pk.growth_start;
@@ -84,11 +89,9 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
       o.chord_tolerance_m > 0 ? o.chord_tolerance_m : 0.01 * d.particle_diameter_m;
   plan.meshes = triangulate_screw(g, mo);
 
-  const double omega = c.operation.speed_rad_s;
-  const double period_s = 2.0 * kPi / omega;
-  plan.steps_per_turn = std::max<long long>(1, std::llround(period_s / k.time_step_s));
-  const long long tc_steps = std::max<long long>(1, std::llround(k.contact_time_s / k.time_step_s));
-  plan.fill_steps = o.fill_steps >= 0 ? o.fill_steps : 50 * tc_steps;
+  const long long tc_steps =
+      std::max<long long>(1, std::llround(k.contact_time_s / plan.time_step_s));
+  plan.fill_steps = o.fill_steps >= 0 ? o.fill_steps : 100 * tc_steps;
   plan.settle_steps = o.settle_steps >= 0 ? o.settle_steps : 50 * tc_steps;
   if (plan.fill_steps < 1) throw std::invalid_argument("fill steps must be >= 1");
   if (o.run_steps >= 0) {
@@ -106,8 +109,7 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
                                            1, plan.steps_per_turn / std::max(1, o.dumps_per_turn));
   plan.dump_every = std::min(plan.dump_every, plan.average_steps);
   // fill, settle (zero gravity), settle again with gravity when it is on, then rotation.
-  const long long gravity_settle = d.gravity ? plan.settle_steps : 0;
-  plan.rotation_start_step = plan.fill_steps + plan.settle_steps + gravity_settle;
+  plan.rotation_start_step = plan.fill_steps + plan.settle_steps;
   plan.average_start_step = plan.rotation_start_step + plan.startup_steps;
 
   double d_max = 0;
@@ -150,11 +152,10 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
       g6(k.contact_time_s), g6(k.particle_friction), g6(k.barrel_friction), g6(k.shaft_friction),
       g6(k.flight_friction), plan.particles, g6(pk.growth_start), plan.fill_steps,
       plan.settle_steps,
-      d.gravity ? fmt::format(", then {} more with gravity {} m/s^2 along -y", gravity_settle,
-                              g6(d.gravity_m_s2))
+      d.gravity ? fmt::format(" with gravity {} m/s^2 along -y", g6(d.gravity_m_s2))
                 : std::string(" (no gravity)"),
       g6(omega), plan.steps_per_turn, plan.startup_steps, plan.average_steps, plan.dump_every,
-      g6(k.time_step_s));
+      g6(plan.time_step_s));
 
   in +=
       "log             log.screwflow\n"
@@ -185,7 +186,7 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
 
   in += "pair_style      gran " + wall_model() + " absolute_damping on\n";
   in += "pair_coeff      * *\n";
-  in += fmt::format("timestep        {}\n\n", g17(k.time_step_s));
+  in += fmt::format("timestep        {}\n\n", g17(plan.time_step_s));
 
   in += "# Walls. store_force keeps each particle's force from each wall (f_force_<fix id>).\n";
   in += "fix shaft all mesh/surface/stress file shaft.stl type 3\n";
@@ -242,11 +243,9 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
   }
   in += fmt::format("neighbor        {} bin\nneigh_modify    delay 0 every 1 check yes\n",
                     g17(plan.neighbor_skin_m));
-  in += fmt::format("run             {}\n", plan.settle_steps);
-  if (d.gravity) {
+  if (d.gravity)
     in += fmt::format("fix gravi all gravity {} vector 0.0 -1.0 0.0\n", g17(d.gravity_m_s2));
-    in += fmt::format("run             {}\n", gravity_settle);
-  }
+  in += fmt::format("run             {}\n", plan.settle_steps);
   in += "write_dump      all custom post/filled.dump id radius x y z vx vy vz\n\n";
 
   in += fmt::format(
@@ -311,7 +310,6 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
   j["time_step_s"] = plan.time_step_s;
   j["fill_steps"] = plan.fill_steps;
   j["settle_steps"] = plan.settle_steps;
-  j["gravity_settle_steps"] = gravity_settle;
   j["startup_steps"] = plan.startup_steps;
   j["average_steps"] = plan.average_steps;
   j["steps_per_turn"] = plan.steps_per_turn;

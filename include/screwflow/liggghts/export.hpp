@@ -43,10 +43,10 @@ struct InitialParticle {
   double x = 0, y = 0, z = 0;  // lattice site
 };
 
-// Initial state: N = round(nu_target V_free / V_mean) particles on a simple cubic lattice in the
-// free space of one pitch, each at growth_start times its final diameter, clear of every wall and
-// of each other. V_free = pi (r_b^2 - r_s^2) p - pi (r_tip^2 - r_s^2) t (the flight is an axial
-// slab of thickness t over r_s..r_tip).
+// Initial state: the fill plan of `screwflow dem` (dem::plan_fill, src/dem/fill.hpp): N =
+// round(nu_target V_free / V_mean) particles on a simple cubic lattice in the free space of one
+// pitch (screw at Theta = 0), at growth_start times their final diameters. V_free = pi (r_b^2 -
+// r_s^2) p - pi (r_tip^2 - r_s^2) t.
 struct InitialPacking {
   std::vector<InitialParticle> particles;
   double free_volume_m3 = 0;
@@ -59,10 +59,13 @@ InitialPacking initial_packing(const CaseSpec& c);  // throws InputError when it
 
 double free_volume_m3(const Geometry& g);
 
+// The schedule is that of `screwflow dem` (src/dem/run.cpp): a whole number n_turn =
+// ceil(2 pi / (omega dt0)) of steps per turn with dt = 2 pi / (omega n_turn) <= dt0, growth over
+// 100 contact times, settling over 50 (with gravity when dem.gravity), then the turns.
 struct ExportOptions {
   double chord_tolerance_m = 0;  // 0: 0.01 d_p
-  long long fill_steps = -1;     // growth steps; -1: 50 contact times
-  long long settle_steps = -1;   // after growth (and after gravity is switched on); -1: 50 t_c
+  long long fill_steps = -1;     // growth steps; -1: 100 contact times
+  long long settle_steps = -1;   // after growth, gravity on if dem.gravity; -1: 50 t_c
   long long run_steps = -1;   // rotation steps in total; -1: (turns_startup + turns_average) turns
   int dumps_per_turn = 20;    // particle snapshots per turn during averaging
   long long dump_every = -1;  // overrides dumps_per_turn when > 0
