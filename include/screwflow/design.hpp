@@ -43,8 +43,9 @@ struct SweepAxis {
   std::string key;  // any key of parameter_keys()
   double from = 0.0;
   double to = 0.0;
-  int points = 11;                     // >= 1; points == 1 gives `from`
-  std::vector<double> values() const;  // from + i (to - from) / (points - 1)
+  int points = 11;  // >= 1; points == 1 gives `from`
+  // from + i (to - from) / (points - 1), rounded to 15 significant digits (ends exact)
+  std::vector<double> values() const;
 };
 
 struct SweepSpec {

@@ -1,6 +1,7 @@
 // Parameter sweeps: build and validate every point, then solve them in parallel (OpenMP).
 
 #include <exception>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -16,9 +17,12 @@ std::vector<double> SweepAxis::values() const {
   if (points == 1) return {from};
   v.reserve(static_cast<std::size_t>(points));
   for (int i = 0; i < points; ++i) {
-    // Exact end points (no accumulated rounding): from at i = 0, to at i = points - 1.
+    // Rounded to 15 significant digits, so a grid with a decimal step gives the decimal values
+    // (1.6, not 1.5999999999999999) and `solve --set key=1.6` re-solves exactly the same point.
+    // The end points are exact.
     const double t = static_cast<double>(i) / (points - 1);
-    v.push_back(i == points - 1 ? to : from + t * (to - from));
+    const double raw = i == points - 1 ? to : from + t * (to - from);
+    v.push_back(std::stod(fmt::format("{:.15g}", raw)));
   }
   return v;
 }

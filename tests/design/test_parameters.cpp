@@ -47,3 +47,14 @@ TEST_CASE("UnknownOrInvalidParametersAreInputErrors", "[design]") {
   s.param = {"geometry.pitch_ratio", 1.0, -1.0, 5};  // the last point is invalid: nothing is solved
   CHECK_THROWS_AS(run_sweep(d, s), InputError);
 }
+
+TEST_CASE("SweepValuesOfADecimalGridAreTheDecimalValues", "[design]") {
+  const SweepAxis a{"geometry.pitch_ratio", 0.2, 6.0, 59};  // step 0.1
+  const auto v = a.values();
+  REQUIRE(v.size() == 59);
+  CHECK(v.front() == 0.2);
+  CHECK(v[14] == 1.6);  // from + t (to - from) alone gives 1.5999999999999999
+  CHECK(v[28] == 3.0);
+  CHECK(v.back() == 6.0);
+  CHECK(SweepAxis{"friction.flight", 0.3, 0.3, 1}.values() == std::vector<double>{0.3});
+}
