@@ -137,11 +137,13 @@ struct ConveyResult {
 ConveyResult convey(const CaseSpec& c, const ConveyOptions& o = {});
 
 // Mass flow against back-pressure: convey() at each outlet pressure (in increasing order), plus the
-// stall point (outlet pressure = stall_outlet_pressure_pa, mass flow 0) when it lies inside the
-// range.
+// stall point (outlet pressure = stall_outlet_pressure_pa, mass flow 0) and the zero-rise point
+// (outlet pressure = inlet pressure; for constant geometry the fully developed solve()) when they
+// lie inside the range.
 struct CharacteristicPoint {
   double outlet_pressure_pa = 0.0;
   bool is_stall_point = false;
+  bool is_zero_rise = false;
   ConveyResult result;
 };
 struct Characteristic {

@@ -61,13 +61,14 @@ std::vector<double> parse_range(const std::string& text) {
 std::string characteristic_csv(const Characteristic& ch) {
   std::string s =
       "outlet_pressure_pa,pressure_ratio,status,stall_point,mass_flow_kg_s,discharge_m3_s,"
-      "phi_b_deg_inlet,phi_b_deg_outlet,torque_n_m,power_w\n";
+      "phi_b_deg_inlet,phi_b_deg_outlet,torque_n_m,power_w,zero_rise\n";
   for (const auto& pt : ch.points) {
     const auto& r = pt.result;
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", pt.outlet_pressure_pa,
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", pt.outlet_pressure_pa,
                      pt.outlet_pressure_pa / ch.inlet_pressure_pa, to_string(r.status),
                      pt.is_stall_point ? 1 : 0, r.mass_flow_kg_s, r.discharge_m3_s,
-                     r.phi_b_inlet_rad * kDeg, r.phi_b_outlet_rad * kDeg, r.torque_n_m, r.power_w);
+                     r.phi_b_inlet_rad * kDeg, r.phi_b_outlet_rad * kDeg, r.torque_n_m, r.power_w,
+                     pt.is_zero_rise ? 1 : 0);
   }
   return s;
 }
@@ -86,6 +87,7 @@ nlohmann::json characteristic_json(const CaseSpec& c, const Characteristic& ch) 
                            {"status", to_string(r.status)},
                            {"message", r.message},
                            {"stall_point", pt.is_stall_point},
+                           {"zero_rise", pt.is_zero_rise},
                            {"mass_flow_kg_s", r.mass_flow_kg_s},
                            {"discharge_m3_s", r.discharge_m3_s},
                            {"phi_b_deg_inlet", r.phi_b_inlet_rad * kDeg},

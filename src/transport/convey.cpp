@@ -363,33 +363,30 @@ Characteristic characteristic(const CaseSpec& c, std::vector<double> outlet_pres
                             outlet_pressures_pa.end());
   Characteristic ch;
   ch.inlet_pressure_pa = c.conveyor.inlet_pressure_pa;
-  auto at = [&](double p, bool stall_point) {
+  auto at = [&](double p) {
     CaseSpec ci = c;
     ci.conveyor.outlet_pressure_pa = p;
     CharacteristicPoint pt;
     pt.outlet_pressure_pa = p;
-    pt.is_stall_point = stall_point;
     pt.result = convey(ci, o);
     return pt;
   };
-  for (double p : outlet_pressures_pa) ch.points.push_back(at(p, false));
+  for (double p : outlet_pressures_pa) ch.points.push_back(at(p));
   if (ch.points.empty()) return ch;
   ch.max_pressure_ratio = ch.points.front().result.max_pressure_ratio;
   ch.stall_outlet_pressure_pa = ch.points.front().result.stall_outlet_pressure_pa;
-  const double ps = ch.stall_outlet_pressure_pa;
-  const bool inside =
-      ps > 0 && ps >= outlet_pressures_pa.front() && ps <= outlet_pressures_pa.back();
-  const bool listed = std::find(outlet_pressures_pa.begin(), outlet_pressures_pa.end(), ps) !=
-                      outlet_pressures_pa.end();
-  if (inside && !listed) {
-    const auto pos =
-        std::find_if(ch.points.begin(), ch.points.end(),
-                     [&](const CharacteristicPoint& q) { return q.outlet_pressure_pa > ps; });
-    ch.points.insert(pos, at(ps, true));
-  } else if (listed) {
-    for (auto& q : ch.points)
-      if (q.outlet_pressure_pa == ps) q.is_stall_point = true;
-  }
+  // Adds (or flags) a special point when it lies inside the requested range.
+  const double lo = outlet_pressures_pa.front(), hi = outlet_pressures_pa.back();
+  const auto add_special = [&](double p, bool stall_point) {
+    if (!(p > 0) || p < lo || p > hi) return;
+    auto pos = std::find_if(ch.points.begin(), ch.points.end(), [&](const CharacteristicPoint& q) {
+      return q.outlet_pressure_pa >= p;
+    });
+    if (pos == ch.points.end() || pos->outlet_pressure_pa != p) pos = ch.points.insert(pos, at(p));
+    (stall_point ? pos->is_stall_point : pos->is_zero_rise) = true;
+  };
+  add_special(ch.stall_outlet_pressure_pa, true);
+  add_special(ch.inlet_pressure_pa, false);
   return ch;
 }
 

@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -119,8 +120,16 @@ void error_handler(int /*error_code*/, const char* module, const char* function,
   d.cvode_message = std::string(module) + "::" + function + ": " + msg;
 }
 
+// CVodeGetReturnFlagName returns a malloc'ed string.
+std::string flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string s = name ? name : std::to_string(flag);
+  std::free(name);
+  return s;
+}
+
 void check_flag(int flag, const char* call) {
-  if (flag < 0) throw SundialsError(std::string(call) + " failed: " + CVodeGetReturnFlagName(flag));
+  if (flag < 0) throw SundialsError(std::string(call) + " failed: " + flag_name(flag));
 }
 template <class T>
 T check_ptr(T p, const char* call) {
@@ -203,6 +212,7 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
 
     VectorPtr yout(check_ptr(N_VClone(y.get()), "N_VClone"));
     std::size_t next_output = 0;
+    long steps_before = 0;  // CVODE steps of the finished segments
     double a = 0.0;
     for (std::size_t i = 0; i < ends.size(); ++i) {
       const double b = ends[i];
@@ -210,6 +220,8 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
       sunrealtype t = a;
       auto advance = [&](double tout) {
         const int flag = CVode(mem.get(), tout, yout.get(), &t, CV_NORMAL);
+        long steps = 0;
+        if (CVodeGetNumSteps(mem.get(), &steps) == CV_SUCCESS) out.steps = steps_before + steps;
         if (flag == CV_ROOT_RETURN) {
           int found[kRoots] = {0, 0, 0};
           check_flag(CVodeGetRootInfo(mem.get(), found), "CVodeGetRootInfo");
@@ -235,7 +247,7 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
             throw SundialsError(data.violation_reason);
           }
           throw SundialsError(std::string("CVode failed at z = ") + std::to_string(t) +
-                              " m: " + CVodeGetReturnFlagName(flag) +
+                              " m: " + flag_name(flag) +
                               (data.cvode_message.empty() ? "" : " (" + data.cvode_message + ")"));
         }
       };
@@ -248,7 +260,8 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
       if (t < b) advance(b);
       long steps = 0;
       check_flag(CVodeGetNumSteps(mem.get(), &steps), "CVodeGetNumSteps");
-      out.steps += steps;
+      steps_before += steps;  // the counters restart at CVodeReInit
+      out.steps = steps_before;
       if (i + 1 < ends.size()) check_flag(CVodeReInit(mem.get(), b, yout.get()), "CVodeReInit");
       a = b;
     }

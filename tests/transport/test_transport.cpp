@@ -307,6 +307,45 @@ TEST_CASE("MassFlowDecreasesMonotonicallyWithBackPressureAndEndsAtStall", "[tran
   }
 }
 
+TEST_CASE("DrivePowerIsBarrelDissipationPlusPressureWork", "[transport]") {
+  // Energy: omega T = D_barrel + D_screw + V_a A (P_out - P_in), with D_screw = 0 for a
+  // frictionless screw and > 0 otherwise; D_barrel = mu_b 2 pi r_b |v_b| int P dz, |v_b| = |(Omega
+  // r_b, V_a)|.
+  for (double mus : {0.0, 0.3}) {
+    for (double ratio : {0.5, 4.0}) {
+      const CaseSpec c = make_case(Closure::isotropic, mus, mus, 2, 1000, 1000 * ratio);
+      const ConveyResult r = convey(c);
+      REQUIRE(r.status == ConveyStatus::converged);
+      const Geometry& g = c.geometry;
+      const double va = r.profile.axial_velocity_m_s.front();
+      const double omega_plug = c.operation.speed_rad_s - va / g.lead_m();
+      const double slip = std::hypot(omega_plug * g.barrel_radius_m, va);
+      const double int_p = 1000 * c.conveyor.length_m * (ratio - 1) / std::log(ratio);
+      const double d_barrel = 0.5 * 2 * kPi * g.barrel_radius_m * slip * int_p;
+      const double work = va * g.annulus_area_m2() * 1000 * (ratio - 1);
+      INFO("mu_s = mu_w = " << mus << ", ratio " << ratio);
+      if (mus == 0)
+        CHECK(r.power_w == Approx(d_barrel + work).epsilon(1e-8));
+      else
+        CHECK(r.power_w - d_barrel - work > 1e-3 * r.power_w);
+    }
+  }
+}
+
+TEST_CASE("CharacteristicAddsTheZeroRiseAndStallPoints", "[transport]") {
+  const CaseSpec c = make_case(Closure::isotropic, 0.3, 0.3, 1, 2000, 2000);
+  const double stall = convey(c).stall_outlet_pressure_pa;
+  const Characteristic ch = characteristic(c, {500, 2 * stall});
+  REQUIRE(ch.points.size() == 4);
+  CHECK(ch.points[1].is_zero_rise);
+  CHECK(ch.points[1].outlet_pressure_pa == 2000);
+  CHECK(ch.points[1].result.mass_flow_kg_s == Approx(solve(c).discharge.mass_kg_s).epsilon(1e-10));
+  CHECK(ch.points[2].is_stall_point);
+  CHECK(ch.points[2].outlet_pressure_pa == stall);
+  CHECK(ch.points[2].result.mass_flow_kg_s <= 1e-12);
+  CHECK(ch.points[3].result.status == ConveyStatus::stall);
+}
+
 TEST_CASE("StallReportsZeroFlowAndTheLargestHoldableRatio", "[transport]") {
   CaseSpec c = make_case(Closure::isotropic, 0.3, 0.3, 2, 1000, 1e9);
   const ConveyResult r = convey(c);
