@@ -26,6 +26,12 @@
 // conveyor.compressibility, P_0 = conveyor.reference_pressure; C = 0 is incompressible). P is the
 // barrel (wall-normal) pressure of the section. nu must stay in (0, 1] at every section.
 //
+// Closures: frictionless, isotropic, lateral-stress (barrel and shaft at P, flights at P / K_w, the
+// r-z side faces at the lateral level P: Janssen's sigma_theta_theta = sigma_rr) and darnell-mol
+// (its own textbook ln P term). The drive torque is the barrel friction torque
+// int_0^L 2 pi mu_b r_b^2 cos(phi_b) P dz (the end faces are z-planes and carry no axial torque);
+// omega times it equals barrel and screw dissipation plus the pressure work V_a A (P_out - P_in).
+//
 // convey() never throws for valid input; InputError for bad input (before anything is computed);
 // non-convergence and stalling are statuses.
 

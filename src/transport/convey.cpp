@@ -345,10 +345,22 @@ ConveyResult convey(const CaseSpec& c_in, const ConveyOptions& o) {
   if (!pi.ok) return fail("the final integration failed: " + pi.message);
   fill_from_profile(c, pi, r);
   r.status = ConveyStatus::converged;
+  // A strongly compressible material (C > 0) makes the forward problem unstable: d/d ln P of
+  // d ln P/dz is positive (denser -> slower -> smaller phi_b -> larger beta), so a change of the
+  // mass flow in the last digit moves ln P(L) visibly. The mass flow is then pinned to machine
+  // precision but the outlet pressure only to the residual below. (Integrating backwards from the
+  // outlet, or multiple shooting, would be the cure; not done.)
+  const std::string conditioning =
+      std::abs(fb) > 1e-8 ? fmt::format(
+                                "; ill-conditioned: the mass flow is resolved to machine "
+                                "precision but the outlet pressure only to {:.2g} in ln P",
+                                std::abs(fb))
+                          : "";
   r.message = fmt::format(
-      "converged: mass flow {:.9g} kg/s meets P_out / P_in = {:.6g} (residual "
-      "ln P(L) - ln P_out = {:.3g}) after {} integrations",
-      b, std::exp(ln_req), fb, r.root_iterations);
+                  "converged: mass flow {:.9g} kg/s meets P_out / P_in = {:.6g} (residual "
+                  "ln P(L) - ln P_out = {:.3g}) after {} integrations",
+                  b, std::exp(ln_req), fb, r.root_iterations) +
+              conditioning;
   return finish();
 }
 
