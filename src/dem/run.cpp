@@ -201,7 +201,7 @@ DemResult run_dem(const CaseSpec& c, const RunOptions& opt) {
   cfg.shaft_law = law(k.shaft_friction);
   cfg.flight_law = law(k.flight_friction);
   cfg.dt_s = dt;
-  cfg.skin_m = 0.15 * c.dem.particle_diameter_m;
+  cfg.skin_m = 0.25 * c.dem.particle_diameter_m;  // measured best of 0.1 ... 0.4 (bench_dem)
   cfg.max_radius_m = 0.5 * plan.max_diameter_m;
   cfg.threads = threads;
   System sys(cfg);

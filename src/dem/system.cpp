@@ -190,7 +190,7 @@ void System::build_list() {
     }
   };
 
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
   for (int i = 0; i < n_; ++i) {
     int k = 0;
     visit(i, [&](int) { ++k; });
@@ -206,7 +206,7 @@ void System::build_list() {
   }
   if (pair_f_.size() < shear_.size()) pair_f_.resize(shear_.size());
 
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
   for (int i = 0; i < n_; ++i) {
     int k = start_[i];
     visit(i, [&](int j) { nbr_[k++] = j; });
@@ -242,7 +242,9 @@ void System::build_list() {
 bool System::needs_rebuild() const {
   const double p = cfg_.walls.pitch_m, halfp = 0.5 * p;
   double max2 = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : max2)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1) \
+    reduction(max                                                                 \
+              : max2)
   for (int i = 0; i < n_; ++i) {
     const double dx = pos_[3 * i] - build_pos_[3 * i];
     const double dy = pos_[3 * i + 1] - build_pos_[3 * i + 1];
@@ -333,7 +335,7 @@ void System::wall_forces(bool record) {
   const double s = scale_;
   double mr = 0;
   long long escaped = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : mr) \
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1) reduction(max : mr) \
     reduction(+ : escaped)
   for (int i = 0; i < n_; ++i) {
     const double* x = &pos_[3 * i];
@@ -413,7 +415,7 @@ void System::wall_forces(bool record) {
 void System::compute_forces(bool record) {
   const int T = threads_;
   const int chunk = (n_ + T - 1) / T;
-#pragma omp parallel num_threads(T)
+#pragma omp parallel num_threads(T) if (T > 1)
   {
     const int tid = omp_get_thread_num();
     double* out = tid == 0 ? force_.data() : thread_buf_[tid].data();
@@ -442,7 +444,7 @@ void System::step(bool record) {
   if (!prepared_) throw std::logic_error("System::step before prepare()");
   const double dt = cfg_.dt_s, half = 0.5 * dt;
   const double p = cfg_.walls.pitch_m;
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
   for (int i = 0; i < n_; ++i) {
     const double im = inv_mass_[i], ii = inv_inertia_[i];
     double* v = &vel_[3 * i];
@@ -462,7 +464,7 @@ void System::step(bool record) {
   ++steps_;
   if (needs_rebuild()) build_list();
   compute_forces(record);
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
   for (int i = 0; i < n_; ++i) {
     const double im = inv_mass_[i], ii = inv_inertia_[i];
     double* v = &vel_[3 * i];
