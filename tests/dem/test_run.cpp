@@ -159,3 +159,15 @@ TEST_CASE("Same seed gives identical results; a resumed run ends identical (2 th
           "[.][dem][threads]") {
   check_determinism_and_resume(2);
 }
+
+TEST_CASE("A run that blows up stops with a message instead of producing numbers", "[dem][run]") {
+  // Far too soft for the speed: the flight drives particles through each other.
+  CaseSpec c = small_case();
+  c.dem.normal_stiffness_mg_over_d = 3.0;
+  c.dem.turns_average = 2;
+  const DemResult r = run_dem(c, RunOptions{});
+  CHECK(r.status == RunStatus::failed);
+  CHECK(r.summary.status == "failed");
+  CHECK((r.message.find("overlap") != std::string::npos ||
+         r.message.find("outside the free space") != std::string::npos));
+}
