@@ -215,8 +215,10 @@ NlpSolution IpoptSolver::solve(const Nlp& nlp) {
     return out;
   }
   Impl& im = *impl_;
-  if (!im.app->Options()->SetNumericValue("mu_init", nlp.good_start ? 1e-3 : 0.1)) {
-    out.message = "Ipopt rejected the option mu_init";
+  if (!im.app->Options()->SetNumericValue("mu_init", nlp.good_start ? 1e-3 : 0.1) ||
+      !im.app->Options()->SetStringValue("hessian_approximation",
+                                         nlp.exact_hessian ? "exact" : "limited-memory")) {
+    out.message = "Ipopt rejected the option mu_init or hessian_approximation";
     return out;
   }
   im.tnlp->bind(nlp, out);

@@ -30,6 +30,9 @@ class Nlp {
   // True when x_start is believed close to the solution: the solver may then start with a small
   // barrier parameter (Ipopt mu_init 1e-3 instead of 0.1), which saves a few iterations.
   bool good_start = false;
+  // False: the solver approximates the Hessian (Ipopt limited-memory) and hessian_values is never
+  // called; the hessian structure is then empty.
+  bool exact_hessian = true;
   Sparsity jacobian;  // of g, (constraint, variable)
   Sparsity hessian;   // lower triangle (row >= col) of the Lagrangian's Hessian
 

@@ -167,8 +167,12 @@ PlugNlp::PlugNlp(const Geometry& g, const Friction& f, int nodes, PlugObjective 
   h_diag_.assign(n, -1);
   h_off_.assign(n, -1);
   if (objective_ == PlugObjective::paper) {
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j <= i; ++j) hessian.add(i, j);
+    // The squared residuals make the Hessian dense (rank 3 plus the prior term): exact up to
+    // N = 101 nodes (405 variables, 82 k entries), limited-memory beyond.
+    exact_hessian = n <= 405;
+    if (exact_hessian)
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j <= i; ++j) hessian.add(i, j);
   } else {
     for (int j = 0; j < n; ++j) hessian.add(j, 0);  // (0, 0) and the phi-pressure couplings
     if (ls_weight_ > 0) {

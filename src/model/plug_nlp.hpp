@@ -13,7 +13,8 @@
 //                  sqrt(r^2 + h^2) dr per unit dtheta);
 //   max_phi / min_phi: -phi_b / phi_b;
 //   paper: (Ft)^2 + (Tr)^2 + (Tt)^2 of the printed balances (scaled), plus ls_weight times the
-//          least-squares term so that the minimiser is unique.
+//          least-squares term so that the minimiser is unique. Its Hessian is dense: exact for
+//          N <= 101, Ipopt's limited-memory approximation beyond.
 // Every constraint and residual has the form sum_m (a_m + s_m sin(phi) + c_m cos(phi)) M_m(P) over
 // the ten wall moments M_m, each linear in the nodal values, so derivatives are exact and cheap.
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <thread>
 
 #include <catch2/catch.hpp>
 
@@ -264,4 +265,20 @@ TEST_CASE("TorqueFromTheBarrelEqualsTheScrewTorqueAndPowerIsOmegaTimesIt", "[mod
   CHECK(r.power_per_pressure_m3_s == Approx(c.operation.speed_rad_s * r.torque_per_pressure_m3));
   REQUIRE(r.torque_n_m);
   CHECK(*r.torque_n_m == Approx(2000.0 * r.torque_per_pressure_m3));
+}
+
+TEST_CASE("SolvesFromTwoThreadsGiveTheSerialResults", "[model][closures]") {
+  // Each thread has its own Ipopt application; the MUMPS calls are serialised inside the adapter.
+  std::vector<CaseSpec> cases;
+  for (double x : {0.5, 1.0, 2.0, 3.0})
+    cases.push_back(make_case(x, Closure::least_squares, 0.5, 0.2, 0.2));
+  std::vector<double> serial, parallel(cases.size());
+  for (const auto& c : cases) serial.push_back(solve(c).phi_b_rad);
+  auto work = [&](std::size_t first) {
+    for (std::size_t i = first; i < cases.size(); i += 2) parallel[i] = solve(cases[i]).phi_b_rad;
+  };
+  std::thread a(work, 0), b(work, 1);
+  a.join();
+  b.join();
+  for (std::size_t i = 0; i < cases.size(); ++i) CHECK(parallel[i] == serial[i]);
 }
