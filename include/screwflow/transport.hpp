@@ -50,7 +50,15 @@ enum class ConveyStatus {
 };
 const char* to_string(ConveyStatus s);
 
+// The shooting direction. With a compressible material (C > 0) the forward problem is unstable:
+// d/d ln P of d ln P/dz is positive (denser -> slower plug -> smaller phi_b -> larger beta), so
+// from the inlet a change of the mass flow in the last digit can move ln P(L) visibly. Integrating
+// from the outlet towards the inlet is stable then. automatic: from the outlet when C > 0 and the
+// mass flow is nonzero, else from the inlet.
+enum class ShootingDirection { automatic, from_inlet, from_outlet };
+
 struct ConveyOptions {
+  ShootingDirection direction = ShootingDirection::automatic;
   double relative_tolerance = 1e-10;  // CVODE, on ln P and the torque integral
   double absolute_tolerance = 1e-12;  // CVODE, on ln P (dimensionless)
   // The root stops when the bracket on the mass flow is narrower than this times the mass flow
@@ -88,7 +96,8 @@ struct ConveyProfile {
   std::vector<double> shaft_diameter_m;
 };
 
-// One integration from the inlet at a given mass flow (the shooting step; also for tests).
+// One integration at a given mass flow (the shooting step; also for tests), from the inlet pressure
+// at z = 0 or from the outlet pressure at z = L (ConveyOptions::direction).
 struct PressureIntegration {
   bool ok = false;  // false: CVODE failed or a section left the model's range
   // When a section left the model's range (at z = failure_z_m, pressure failure_pressure_pa):
@@ -99,7 +108,7 @@ struct PressureIntegration {
   double failure_z_m = 0.0;
   double failure_pressure_pa = 0.0;
   std::string message;
-  double ln_pressure_ratio = 0;  // ln(P(L) / P_in)
+  double ln_pressure_ratio = 0;  // ln(P(L) / P(0)), one of them the given end pressure
   double torque_n_m = 0.0;       // int_0^L 2 pi mu_b r_b^2 cos(phi_b) P dz (barrel friction torque)
   long steps = 0;                // CVODE steps
   ConveyProfile profile;         // filled when asked for

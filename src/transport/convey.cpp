@@ -253,10 +253,11 @@ ConveyResult convey(const CaseSpec& c_in, const ConveyOptions& o) {
     if (hi - lo <= 1e-12 * hi || r.root_iterations > o.max_root_iterations) {
       if (std::isfinite(flo))
         return fail(fmt::format(
-            "no mass flow meets the end pressures within the model: up to {:.9g} kg/s the outlet "
-            "pressure only falls to {:.6g} Pa, above the requested {:.6g} Pa, and more flow leaves "
-            "the model's range ({}): feeding pressure too high for the back-pressure",
-            lo, v.inlet_pressure_pa * std::exp(flo + ln_req), v.outlet_pressure_pa, low_reason));
+            "no mass flow meets the end pressures within the model: up to {:.9g} kg/s the "
+            "pressure ratio P(L) / P(0) stays at {:.6g} or more, above the requested {:.6g}, and "
+            "more flow leaves the model's range ({}): feeding pressure too high for the "
+            "back-pressure",
+            lo, std::exp(flo + ln_req), std::exp(ln_req), low_reason));
       return fail(fmt::format(
           "no mass flow meets the end pressures within the model: below {:.9g} kg/s the pressure "
           "leaves the model's range ({}){}",
@@ -345,11 +346,9 @@ ConveyResult convey(const CaseSpec& c_in, const ConveyOptions& o) {
   if (!pi.ok) return fail("the final integration failed: " + pi.message);
   fill_from_profile(c, pi, r);
   r.status = ConveyStatus::converged;
-  // A strongly compressible material (C > 0) makes the forward problem unstable: d/d ln P of
-  // d ln P/dz is positive (denser -> slower -> smaller phi_b -> larger beta), so a change of the
-  // mass flow in the last digit moves ln P(L) visibly. The mass flow is then pinned to machine
-  // precision but the outlet pressure only to the residual below. (Integrating backwards from the
-  // outlet, or multiple shooting, would be the cure; not done.)
+  // An ill-conditioned shooting problem (e.g. forced from the inlet with C > 0, see
+  // ShootingDirection) pins the mass flow to machine precision but the end pressure only to the
+  // residual below; say so.
   const std::string conditioning =
       std::abs(fb) > 1e-8 ? fmt::format(
                                 "; ill-conditioned: the mass flow is resolved to machine "

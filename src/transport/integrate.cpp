@@ -69,6 +69,7 @@ struct RhsData {
   bool violation = false;
   double violation_z_m = 0.0;
   double violation_pressure_pa = 0.0;
+  bool backward = false;   // integrating from the outlet
   int violation_side = 0;  // as PressureIntegration::out_of_range
   std::string violation_reason;
   std::string cvode_message;  // from the error handler: SUNDIALS never prints
@@ -87,7 +88,7 @@ int rhs(sunrealtype z, N_Vector y, N_Vector ydot, void* user_data) {
   const double lnp = NV_Ith_S(y, 0);
   const double pressure = std::exp(lnp);
   if (!std::isfinite(pressure) || !(pressure > 0)) {
-    record_violation(d, z, pressure, lnp > 0 ? +1 : -1,
+    record_violation(d, z, pressure, (lnp > 0) != d.backward ? +1 : -1,
                      "the pressure left the range of doubles (ln P = " + std::to_string(lnp) + ")");
     return -1;
   }
@@ -161,17 +162,33 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
   data.mass_flow_kg_s = mass_flow_kg_s;
   data.inlet_pressure_pa = c.conveyor.inlet_pressure_pa;
   const double length = c.conveyor.length_m;
-  const double ln_p0 = std::log(c.conveyor.inlet_pressure_pa);
+  // Direction: from the outlet when the forward problem is unstable (C > 0 at nonzero flow, see
+  // ShootingDirection), else from the inlet. Either way ln_pressure_ratio = ln P(L) - ln P(0).
+  const bool backward = o.direction == ShootingDirection::from_outlet ||
+                        (o.direction == ShootingDirection::automatic &&
+                         c.conveyor.compressibility > 0 && mass_flow_kg_s != 0);
+  data.backward = backward;
+  const double z_start = backward ? length : 0.0;
+  const double p_start = backward ? c.conveyor.outlet_pressure_pa : c.conveyor.inlet_pressure_pa;
+  const double ln_start = std::log(p_start);
 
-  // Segment ends: the profile nodes strictly inside (0, L), then L.
-  const std::vector<double> ends = segment_ends(c);
+  // Stops: the profile nodes strictly inside (0, L) and the far end, in the direction of travel.
+  std::vector<double> stops = segment_ends(c);  // ascending, ends with L
+  if (backward) {
+    stops.pop_back();
+    std::reverse(stops.begin(), stops.end());
+    stops.push_back(0.0);
+  }
   std::vector<double> outputs;
   if (with_profile) {
     const int n = std::max(2, o.profile_points);
-    for (int k = 1; k < n; ++k) outputs.push_back(length * k / (n - 1));
-    outputs.back() = length;
-    record_profile(c, mass_flow_kg_s, 0.0, ln_p0, out.profile);
+    for (int k = 1; k < n; ++k) {
+      const int j = backward ? n - 1 - k : k;
+      outputs.push_back(j == n - 1 ? length : length * j / (n - 1));
+    }
+    record_profile(c, mass_flow_kg_s, z_start, ln_start, out.profile);
   }
+  const auto before = [backward](double x, double y) { return backward ? x > y : x < y; };
 
   try {
     SUNContext raw_ctx = nullptr;
@@ -179,13 +196,13 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
     ContextPtr ctx(raw_ctx);
     VectorPtr y(check_ptr(N_VNew_Serial(2, ctx.get()), "N_VNew_Serial"));
     VectorPtr atol(check_ptr(N_VNew_Serial(2, ctx.get()), "N_VNew_Serial"));
-    NV_Ith_S(y.get(), 0) = ln_p0;
+    NV_Ith_S(y.get(), 0) = ln_start;
     NV_Ith_S(y.get(), 1) = 0.0;
     NV_Ith_S(atol.get(), 0) = o.absolute_tolerance;
     NV_Ith_S(atol.get(), 1) = o.absolute_tolerance * length;  // T~ is a length (m)
     CvodePtr mem(check_ptr(CVodeCreate(CV_ADAMS, ctx.get()), "CVodeCreate"));
     check_flag(CVodeSetErrHandlerFn(mem.get(), error_handler, &data), "CVodeSetErrHandlerFn");
-    check_flag(CVodeInit(mem.get(), rhs, 0.0, y.get()), "CVodeInit");
+    check_flag(CVodeInit(mem.get(), rhs, z_start, y.get()), "CVodeInit");
     check_flag(CVodeSetUserData(mem.get(), &data), "CVodeSetUserData");
     check_flag(CVodeSVtolerances(mem.get(), o.relative_tolerance, atol.get()), "CVodeSVtolerances");
     check_flag(CVodeSetMaxNumSteps(mem.get(), o.max_ode_steps), "CVodeSetMaxNumSteps");
@@ -197,15 +214,15 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
     check_flag(CVodeSetRootDirection(mem.get(), directions), "CVodeSetRootDirection");
     check_flag(CVodeSetNoInactiveRootWarn(mem.get()), "CVodeSetNoInactiveRootWarn");
 
-    // The inlet section itself may already be outside the range.
+    // The starting section itself may already be outside the range (nu is valid at both end
+    // pressures, checked by convey: only the plunger limit).
     {
       SectionState s0;
-      const SectionCheck k0 =
-          section_state(c, mass_flow_kg_s, 0.0, c.conveyor.inlet_pressure_pa, s0);
+      const SectionCheck k0 = section_state(c, mass_flow_kg_s, z_start, p_start, s0);
       if (k0 == SectionCheck::solid_fraction_out_of_range || k0 == SectionCheck::above_plunger) {
-        out.out_of_range = -1;  // nu(P_in) is valid (checked by convey): only the plunger limit
-        out.failure_z_m = 0.0;
-        out.failure_pressure_pa = c.conveyor.inlet_pressure_pa;
+        out.out_of_range = -1;
+        out.failure_z_m = z_start;
+        out.failure_pressure_pa = p_start;
         throw SundialsError(describe(k0, s0));
       }
     }
@@ -213,9 +230,9 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
     VectorPtr yout(check_ptr(N_VClone(y.get()), "N_VClone"));
     std::size_t next_output = 0;
     long steps_before = 0;  // CVODE steps of the finished segments
-    double a = 0.0;
-    for (std::size_t i = 0; i < ends.size(); ++i) {
-      const double b = ends[i];
+    double a = z_start;
+    for (std::size_t i = 0; i < stops.size(); ++i) {
+      const double b = stops[i];
       check_flag(CVodeSetStopTime(mem.get(), b), "CVodeSetStopTime");
       sunrealtype t = a;
       auto advance = [&](double tout) {
@@ -235,8 +252,10 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
             throw SundialsError(describe(SectionCheck::above_plunger, s));
           }
           // nu(P) is monotone in P and valid at both end pressures (checked by convey), so nu
-          // leaving (0, 1] means a pressure above both ends or below both.
-          out.out_of_range = pressure > c.conveyor.inlet_pressure_pa ? +1 : -1;
+          // leaving (0, 1] means a pressure above both ends or below both. From the inlet a high
+          // pressure means too little flow; from the outlet too much (P(z) rises with m there).
+          const bool high = pressure > p_start;
+          out.out_of_range = high != backward ? +1 : -1;
           throw SundialsError(describe(SectionCheck::solid_fraction_out_of_range, s));
         }
         if (flag < 0) {
@@ -251,23 +270,30 @@ PressureIntegration integrate_pressure(const CaseSpec& c_in, double mass_flow_kg
                               (data.cvode_message.empty() ? "" : " (" + data.cvode_message + ")"));
         }
       };
-      while (next_output < outputs.size() && outputs[next_output] <= b) {
+      while (next_output < outputs.size() && !before(b, outputs[next_output])) {
         advance(outputs[next_output]);
         record_profile(c, mass_flow_kg_s, outputs[next_output], NV_Ith_S(yout.get(), 0),
                        out.profile);
         ++next_output;
       }
-      if (t < b) advance(b);
+      if (before(t, b)) advance(b);
       long steps = 0;
       check_flag(CVodeGetNumSteps(mem.get(), &steps), "CVodeGetNumSteps");
       steps_before += steps;  // the counters restart at CVodeReInit
       out.steps = steps_before;
-      if (i + 1 < ends.size()) check_flag(CVodeReInit(mem.get(), b, yout.get()), "CVodeReInit");
+      if (i + 1 < stops.size()) check_flag(CVodeReInit(mem.get(), b, yout.get()), "CVodeReInit");
       a = b;
     }
-    out.ln_pressure_ratio = NV_Ith_S(yout.get(), 0) - ln_p0;
+    const double y_end = NV_Ith_S(yout.get(), 0);
+    out.ln_pressure_ratio = backward ? ln_start - y_end : y_end - ln_start;
     out.torque_n_m = 2 * kPi * c.geometry.barrel_radius_m * c.geometry.barrel_radius_m *
-                     c.conveyor.inlet_pressure_pa * NV_Ith_S(yout.get(), 1);
+                     c.conveyor.inlet_pressure_pa * std::abs(NV_Ith_S(yout.get(), 1));
+    if (backward) {
+      auto& p = out.profile;
+      for (auto* v : {&p.z_m, &p.pressure_pa, &p.phi_b_rad, &p.solid_fraction,
+                      &p.axial_velocity_m_s, &p.pitch_m, &p.shaft_diameter_m})
+        std::reverse(v->begin(), v->end());
+    }
     out.ok = true;
   } catch (const SundialsError& e) {
     out.ok = false;

@@ -255,6 +255,52 @@ TEST_CASE("CompressibleTaperedScrewMatchesAnIndependentRk4", "[transport]") {
         Approx(r.mass_flow_kg_s / (2500 * (0.6 + 0.03 * std::log(2.0)))).epsilon(1e-9));
 }
 
+TEST_CASE("StronglyCompressibleCaseIsShotFromTheOutlet", "[transport]") {
+  // C = 0.1: from the inlet the problem is unstable (the pressure sits near 3 kPa, then runs away);
+  // from the outlet it is stable. Both directions give the same mass flow; the automatic one meets
+  // both end pressures, checked by the test's own RK4 run backwards from the outlet.
+  CaseSpec c = make_case(Closure::lateral_stress, 0.25, 0.25, 8, 3000, 20000);
+  c.geometry = Geometry{0.05, 0.015, 0.1, 0, 0};
+  c.conveyor.length_m = 0.8;
+  c.material = {0.55, 1500};
+  c.friction.barrel = 0.45;
+  c.operation.speed_rad_s = kPi;
+  c.model.lateral_stress_ratio = 0.7;
+  c.conveyor.compressibility = 0.1;
+  c.conveyor.reference_pressure_pa = 3000;
+  const ConveyResult r = convey(c);
+  REQUIRE(r.status == ConveyStatus::converged);
+  CHECK(r.profile.pressure_pa.front() == Approx(3000).epsilon(1e-9));
+  CHECK(r.profile.pressure_pa.back() == Approx(20000).epsilon(1e-12));
+  CHECK(r.profile.z_m.front() == 0);
+  CHECK(r.profile.z_m.back() == Approx(0.8).epsilon(1e-15));
+  ConveyOptions forward;
+  forward.direction = ShootingDirection::from_inlet;
+  const ConveyResult rf = convey(c, forward);
+  REQUIRE(rf.status == ConveyStatus::converged);
+  // The forward root amplifies CVODE's own error (that is the ill-conditioning), so the flows agree
+  // to about 1e-11, not to the last digit; the forward profile's torque is not compared.
+  CHECK(rf.mass_flow_kg_s == Approx(r.mass_flow_kg_s).epsilon(1e-10));
+  CHECK_THAT(rf.message, Catch::Contains("ill-conditioned"));
+  const auto f = [&](double y) {
+    const double nu = 0.55 + 0.1 * std::log(std::exp(y) / 3000);
+    return dlnp_dz(c, c.geometry, phi_of(c, c.geometry, nu, r.mass_flow_kg_s));
+  };
+  double y = std::log(20000.0);
+  const int n = 8000;
+  const double h = -0.8 / n;
+  for (int i = 0; i < n; ++i) {
+    const double k1 = f(y), k2 = f(y + h / 2 * k1), k3 = f(y + h / 2 * k2), k4 = f(y + h * k3);
+    y += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  CHECK(y == Approx(std::log(3000.0)).margin(1e-9));
+  // Incompressible: the direction does not matter.
+  CaseSpec inc = tapered_case(5000);
+  ConveyOptions back;
+  back.direction = ShootingDirection::from_outlet;
+  CHECK(convey(inc, back).mass_flow_kg_s == Approx(convey(inc).mass_flow_kg_s).epsilon(1e-9));
+}
+
 TEST_CASE("MassFlowDecreasesMonotonicallyWithBackPressureAndEndsAtStall", "[transport]") {
   for (bool tapered : {false, true}) {
     CaseSpec c =
