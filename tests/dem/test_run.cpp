@@ -14,8 +14,8 @@ using namespace screwflow::dem;
 
 namespace {
 
-// D_b = 8 d_p, D_s = 3 d_p, p = D_b, soft, coarse time step (t_c / 5): a turn is ~3500 steps, with
-// omega t_c r_b / d_p as in the validation case (overlaps up to ~0.1 d_p).
+// D_b = 8 d_p, D_s = 3 d_p, p = D_b, soft, coarse time step (t_c / 5): a turn is ~4600 steps,
+// omega t_c r_b / d_p a little below the validation case (overlaps up to ~0.15 d_p).
 CaseSpec small_case(double pitch_ratio = 1.0) {
   const std::string text = R"(
 name = "dem-small"
@@ -34,7 +34,7 @@ barrel = 0.5
 shaft = 0.0
 flight = 0.0
 [operation]
-speed_rad_s = 40.0
+speed_rad_s = 30.0
 [dem]
 particle_diameter = 0.001
 normal_stiffness_mg_over_d = 1.0e4
