@@ -2,6 +2,8 @@
 // Ipopt adapter on problems with known answers.
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include <catch2/catch.hpp>
@@ -228,4 +230,22 @@ TEST_CASE("IpoptAdapterReportsARejectedOptionAsAFailureNamingIt", "[model][nlp]"
   const NlpSolution s = solver.solve(Hs071());
   CHECK(s.status == NlpStatus::failed);
   CHECK_THAT(s.message, Catch::Contains("linear_solver=no-such-solver"));
+}
+
+TEST_CASE("IpoptAdapterIgnoresAnIpoptOptFileInTheWorkingDirectory", "[model][nlp]") {
+  namespace fs = std::filesystem;
+  const fs::path here = fs::current_path();
+  const fs::path dir = fs::temp_directory_path() / "screwflow_ipopt_opt_test";
+  fs::create_directories(dir);
+  { std::ofstream(dir / "ipopt.opt") << "max_iter 1\nprint_level 12\n"; }
+  fs::current_path(dir);
+  NlpSolution s;
+  {
+    IpoptSolver solver;  // Initialize() happens here, in a directory holding ipopt.opt
+    s = solver.solve(Hs071());
+  }
+  fs::current_path(here);
+  fs::remove_all(dir);
+  CHECK(s.status == NlpStatus::solved);
+  CHECK(s.iterations > 1);
 }
