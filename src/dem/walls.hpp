@@ -82,10 +82,13 @@ inline double flight_offset(const WallGeometry& w, double screw_angle_rad, doubl
 }
 
 // A cheap test: false when a centre at axial offset a from the mid-surface is certainly farther
-// than reach from the flight. For a face at offset a' = |a| - t/2: from |z - z_foot| = |a' + h psi|
-// <= d and r |sin psi| <= d follows |a'| <= d (1 + (pi/2) h / r).
+// than reach from the flight. For a face at offset a' = |a| - t/2 and a foot at |psi| <= pi/2 (rho
+// >= 0): d^2 = r^2 sin^2 psi + (a' + h psi)^2 >= (2 r psi / pi)^2 + (a' + h psi)^2 >= a'^2 q^2 /
+// (q^2 + h^2), q = 2 r / pi; so d < reach needs |a'| < reach sqrt(1 + (h / q)^2).
 inline bool flight_may_touch(const WallGeometry& w, double a, double r, double reach) {
-  return std::fabs(a) - w.half_thickness_m <= reach * (1.0 + 1.5707963267948966 * w.lead_m / r);
+  const double x = 1.5707963267948966 * w.lead_m / r;
+  const double ap = std::fabs(a) - w.half_thickness_m;
+  return ap <= 0 || ap * ap <= reach * reach * (1.0 + x * x);
 }
 
 // Flight: the nearest point of the flight surface. a: the axial offset from flight_offset().
@@ -130,7 +133,7 @@ inline WallPoint flight_point(const WallGeometry& w, double x, double y, double 
     const double g2 = r * r * c2 + h * h;
     const double step = g1 / g2;
     psi -= step;
-    if (std::fabs(step) < 1e-15) break;
+    if (std::fabs(step) < 1e-12) break;  // the next error would be ~1e-24
   }
   double rho = r * std::cos(psi);
   if (rho > rt) {
@@ -142,7 +145,7 @@ inline WallPoint flight_point(const WallGeometry& w, double x, double y, double 
       const double g2 = r * rt * std::cos(psi) + h * h;
       const double step = g1 / g2;
       psi -= step;
-      if (std::fabs(step) < 1e-15) break;
+      if (std::fabs(step) < 1e-12) break;  // the next error would be ~1e-24
     }
   }
   const double cp = std::cos(psi), sp = std::sin(psi);
