@@ -339,6 +339,7 @@ MeasuredFields Measurement::result() const {
     if (n_sum > 0) out.axial_velocity_m_s = va_sum / n_sum;
     out.scaled_axial_velocity = out.axial_velocity_m_s * scale;
     out.scaled_axial_velocity_stderr = stderr_of(block_means);
+    out.scaled_axial_velocity_blocks = block_means;
   }
 
   // Block sample counts, for the per-bin pressure standard errors.

@@ -84,6 +84,7 @@ Surface surface_from_string(const std::string& name) {
 void fill_summary(DemSummary& s, const MeasuredFields& f) {
   s.scaled_axial_velocity = f.scaled_axial_velocity;
   s.scaled_axial_velocity_stderr = f.scaled_axial_velocity_stderr;
+  s.scaled_axial_velocity_blocks = f.scaled_axial_velocity_blocks;
   s.phi_b_deg = f.phi_b_deg;
   s.solid_fraction = f.solid_fraction;
   s.moments = f.moments;
@@ -127,6 +128,7 @@ void write_dem_files(const std::string& dir, const DemSummary& s, const Measured
   j["time_step_s"] = s.time_step_s;
   j["scaled_axial_velocity"] = finite_or_zero(s.scaled_axial_velocity);
   j["scaled_axial_velocity_stderr"] = finite_or_zero(s.scaled_axial_velocity_stderr);
+  j["scaled_axial_velocity_blocks"] = s.scaled_axial_velocity_blocks;
   j["predicted_frictionless_scaled_axial_velocity"] =
       s.predicted_frictionless_scaled_axial_velocity;
   j["phi_b_deg"] = finite_or_zero(s.phi_b_deg);
@@ -196,6 +198,8 @@ DemSummary read_dem_summary(const std::string& dir) {
     s.time_step_s = number(j, "time_step_s");
     s.scaled_axial_velocity = number(j, "scaled_axial_velocity");
     s.scaled_axial_velocity_stderr = number(j, "scaled_axial_velocity_stderr");
+    if (j.contains("scaled_axial_velocity_blocks") && j["scaled_axial_velocity_blocks"].is_array())
+      s.scaled_axial_velocity_blocks = j["scaled_axial_velocity_blocks"].get<std::vector<double>>();
     s.predicted_frictionless_scaled_axial_velocity =
         j.value("predicted_frictionless_scaled_axial_velocity", 0.0);
     s.phi_b_deg = number(j, "phi_b_deg");

@@ -86,9 +86,10 @@ struct WallProfile {
 
 struct MeasuredFields {
   long long samples = 0;
-  double axial_velocity_m_s = 0;            // V_a: mass-weighted mean v_z of all particles
-  double scaled_axial_velocity = 0;         // V_a / (omega r_b)
-  double scaled_axial_velocity_stderr = 0;  // standard error from the block averages
+  double axial_velocity_m_s = 0;                     // V_a: mass-weighted mean v_z of all particles
+  double scaled_axial_velocity = 0;                  // V_a / (omega r_b)
+  double scaled_axial_velocity_stderr = 0;           // standard error from the block averages
+  std::vector<double> scaled_axial_velocity_blocks;  // the block means, in time order (drift check)
   double phi_b_deg = 0;         // atan2(v_z, v_theta) of the outermost radial bin, degrees
   double solid_fraction = 0;    // particle volume / free volume of the conveyor (mean of samples)
   double mean_pressure_pa = 0;  // volume average of tr(sigma)/3 over the radial bins

@@ -43,6 +43,8 @@ struct DemSummary {
   double time_step_s = 0;
   double scaled_axial_velocity = 0;
   double scaled_axial_velocity_stderr = 0;
+  std::vector<double>
+      scaled_axial_velocity_blocks;  // block means in time order (optional in files)
   double predicted_frictionless_scaled_axial_velocity = 0;  // pi x / (x^2 + pi^2), x = p / D_b
   double phi_b_deg = 0;
   double solid_fraction = 0;
