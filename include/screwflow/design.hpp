@@ -95,12 +95,16 @@ struct OptimizeOptions {
   std::optional<double> min_discharge_m3_s;  // Q >= min (bulk)
   GlobalStage global = GlobalStage::grid;
   // Grid stage: points per variable (>= 3), fewer when the grid would exceed 441 points.
-  int grid_points = 41;
+  // 0 = automatic: 41 for the closed forms (microseconds a solve), 21 for the closures solved by
+  // Ipopt (least_squares, bounds, paper: about 10 ms a solve).
+  int grid_points = 0;
   int direct_evaluations = 400;  // evaluation budget of the DIRECT stage
   // Local polish: NLopt LN_BOBYQA without constraints, LN_COBYLA with them, inside the bracket
   // found by the global stage. It stops when a step changes every variable by less than xtol_rel *
-  // |x| (NLopt xtol_rel), or after max_evaluations model solves.
-  double xtol_rel = 1e-11;
+  // |x| (NLopt xtol_rel), or after max_evaluations model solves. 0 = automatic: 1e-11 for the
+  // closed forms; 1e-7 for the Ipopt closures, whose solutions carry Ipopt's tolerance (polishing
+  // further only spends solves on noise).
+  double xtol_rel = 0.0;
   int max_evaluations = 500;
   double constraint_tol_rel = 1e-9;  // constraint tolerance, relative to the constraint's bound
 };

@@ -24,10 +24,10 @@ struct OptimizeArgs {
   std::vector<std::string> bounds;
   double max_power = 0, min_discharge = 0;
   std::string global = "grid";
-  int grid_points = 41;
+  int grid_points = 0;
   int direct_evaluations = 400;
   int max_evaluations = 500;
-  double xtol = 1e-11;
+  double xtol = 0;
   bool json = false;
   std::string out;
 };
@@ -126,13 +126,18 @@ void add_optimize_command(CLI::App& app) {
                   "Global stage: grid (bracketing sweep) or direct (NLopt GN_DIRECT_L)")
       ->check(CLI::IsMember({"grid", "direct"}))
       ->capture_default_str();
-  sub->add_option("--grid-points", a->grid_points, "Grid points per variable (grid stage)")
+  sub->add_option(
+         "--grid-points", a->grid_points,
+         "Grid points per variable (grid stage; 0 = 41 for closed forms, 21 for Ipopt closures)")
       ->capture_default_str();
   sub->add_option("--direct-evaluations", a->direct_evaluations, "Budget of the DIRECT stage")
       ->capture_default_str();
   sub->add_option("--max-evaluations", a->max_evaluations, "Budget of the local polish")
       ->capture_default_str();
-  sub->add_option("--xtol", a->xtol, "Relative step tolerance of the local polish (xtol_rel)")
+  sub->add_option(
+         "--xtol", a->xtol,
+         "Relative step tolerance of the local polish (xtol_rel; 0 = 1e-11 for closed forms, 1e-7 "
+         "for Ipopt closures)")
       ->capture_default_str();
   sub->add_flag("--json", a->json, "Print one JSON object instead of the text report");
   sub->add_option("--out", a->out, "Also write the JSON object to this file (atomically)")

@@ -261,15 +261,15 @@ void check_options(const CaseSpec& base, const OptimizeOptions& o) {
       throw InputError(cl, "--bounds", fmt::format("{}={},{}", v.key, v.lower, v.upper),
                        "needs finite bounds with lower < upper");
   }
-  if (o.grid_points < 3)
-    throw InputError(cl, "--grid-points", std::to_string(o.grid_points), "must be >= 3");
+  if (o.grid_points != 0 && o.grid_points < 3)
+    throw InputError(cl, "--grid-points", std::to_string(o.grid_points), "must be >= 3 (0: auto)");
   if (o.max_evaluations < 1)
     throw InputError(cl, "--max-evaluations", std::to_string(o.max_evaluations), "must be >= 1");
   if (o.direct_evaluations < 10)
     throw InputError(cl, "--direct-evaluations", std::to_string(o.direct_evaluations),
                      "must be >= 10");
-  if (!(o.xtol_rel > 0))
-    throw InputError(cl, "--xtol", fmt::format("{}", o.xtol_rel), "must be > 0");
+  if (!(o.xtol_rel >= 0))
+    throw InputError(cl, "--xtol", fmt::format("{}", o.xtol_rel), "must be > 0 (0: auto)");
   if (o.max_power_w) {
     if (!(*o.max_power_w > 0))
       throw InputError(cl, "--max-power", fmt::format("{}", *o.max_power_w), "must be > 0 (W)");
@@ -311,6 +311,8 @@ OptimizeResult optimize(const CaseSpec& base, const OptimizeOptions& o) {
   (void)p.case_at(ub.data());
   (void)solve_thread_safe(p.case_at(lb.data()));
 
+  // Ipopt closures cost ~1e4 times a closed form: a coarser grid and a polish to Ipopt's accuracy.
+  const bool expensive = detail::solve_uses_ipopt(base);
   OptimizeResult out;
   Incumbent best;
   std::vector<double> lo(n), hi(n), x0(n);
@@ -318,7 +320,7 @@ OptimizeResult optimize(const CaseSpec& base, const OptimizeOptions& o) {
   if (o.global == GlobalStage::grid) {
     // Bracketing sweep: a regular grid, solved in parallel; the best point and its neighbour
     // cells bracket the optimum.
-    int g = o.grid_points;
+    int g = o.grid_points > 0 ? o.grid_points : (expensive ? 21 : 41);
     while (g > 3 && std::pow(static_cast<double>(g), static_cast<double>(n)) > 441.0) --g;
     long total = 1;
     for (std::size_t i = 0; i < n; ++i) total *= g;
@@ -410,7 +412,7 @@ OptimizeResult optimize(const CaseSpec& base, const OptimizeOptions& o) {
   if (o.max_power_w) nlopt_add_inequality_constraint(l.get(), power_cb, &ctx, o.constraint_tol_rel);
   if (o.min_discharge_m3_s)
     nlopt_add_inequality_constraint(l.get(), discharge_cb, &ctx, o.constraint_tol_rel);
-  nlopt_set_xtol_rel(l.get(), o.xtol_rel);
+  nlopt_set_xtol_rel(l.get(), o.xtol_rel > 0 ? o.xtol_rel : (expensive ? 1e-7 : 1e-11));
   nlopt_set_maxeval(l.get(), o.max_evaluations);
   nlopt_set_initial_step(l.get(), step.data());
   double f = 0;
