@@ -92,8 +92,8 @@ int main(int argc, char** argv) {
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) > 0) fmt::print("load average {:.2f} (1 min)\n", load[0]);
   fmt::print("\noptimize (discharge over pitch_ratio in [0.2, 8], 2 threads): wall median, min\n");
-  fmt::print("{:<15} {:>14} {:>12} {:>12} {:>10}  {}\n", "closure", "optimum p/D_b", "median (s)",
-             "min (s)", "solves", "status");
+  fmt::print("{:<15} {:>14} {:>12} {:>12} {:>12} {:>8}  {}\n", "closure", "optimum p/D_b",
+             "median (s)", "min (s)", "CPU (s)", "solves", "status");
   for (Closure cl : {Closure::frictionless, Closure::isotropic, Closure::darnell_mol,
                      Closure::lateral_stress, Closure::least_squares}) {
     CaseSpec c = base;
@@ -102,14 +102,16 @@ int main(int argc, char** argv) {
     const int repeats = cl == Closure::least_squares ? 3 : 21;
     std::vector<double> times;
     design::OptimizeResult r;
+    const double c0 = cpu_seconds();
     for (int k = 0; k < repeats; ++k) {
       const auto t0 = Clock::now();
       r = design::optimize(c, design::OptimizeOptions{});
       times.push_back(seconds_since(t0));
     }
+    const double cpu = (cpu_seconds() - c0) / repeats;
     std::sort(times.begin(), times.end());
-    fmt::print("{:<15} {:>14.10g} {:>12.4g} {:>12.4g} {:>10}  {}{}\n", to_string(cl),
-               r.optimum.at(0).second, times[times.size() / 2], times.front(), r.evaluations,
+    fmt::print("{:<15} {:>14.10g} {:>12.4g} {:>12.4g} {:>12.4g} {:>8}  {}{}\n", to_string(cl),
+               r.optimum.at(0).second, times[times.size() / 2], times.front(), cpu, r.evaluations,
                to_string(r.status), r.status == Status::converged ? "" : ": " + r.message);
   }
   return 0;
