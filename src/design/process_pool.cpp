@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -218,8 +219,12 @@ bool solve_in_processes(const std::vector<const CaseSpec*>& cases, int workers,
   namespace fs = std::filesystem;
   if (workers < 2 || cases.size() < 2) return false;
   if (static_cast<std::size_t>(workers) > cases.size()) workers = static_cast<int>(cases.size());
+  // Unique per call, also when several threads of this process call at once.
+  static std::atomic<unsigned long> calls{0};
   const std::string stem =
-      (fs::temp_directory_path() / ("screwflow_pool_" + std::to_string(::getpid()) + "_")).string();
+      (fs::temp_directory_path() /
+       ("screwflow_pool_" + std::to_string(::getpid()) + "_" + std::to_string(calls++) + "_"))
+          .string();
   std::fflush(nullptr);  // nothing buffered is duplicated into the children
   std::vector<pid_t> pids;
   std::vector<std::string> files;
