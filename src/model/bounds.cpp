@@ -1,7 +1,9 @@
 // The bounds closure: the smallest and largest phi_b over every non-negative piecewise-linear field
 // that satisfies (Fz), the exact relation, the normalisation and the side-face sign conditions.
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -25,16 +27,37 @@ void solve_bounds(const CaseSpec& c, SolveResult& r) {
   // otherwise a degenerate LP in the pressures, on which Ipopt can stall); its effect on phi_b is
   // far below the solver tolerance.
   constexpr double kRegularisation = 1e-9;
+  auto ok = [](const NlpSolution& s) {
+    return s.status == NlpStatus::solved || s.status == NlpStatus::acceptable;
+  };
+  // The feasible set is not convex in (phi_b, P) jointly, so each end is a local optimum from one
+  // start. A second start near the end in question is tried when the first is not already at it
+  // (phi_min > 0, or phi_max short of the closed-form bound by more than 0.01 degree); the better
+  // of the two is kept.
+  int iterations = 0;
+  auto extreme = [&](PlugObjective obj, double start, double retry_start, auto&& done) {
+    const PlugNlp nlp(c.geometry, c.friction, c.model.nodes, obj, prior, start, kRegularisation);
+    NlpSolution s = thread_ipopt_solver().solve(nlp);
+    iterations += s.iterations;
+    if (!ok(s) || !done(s.x[0])) {
+      const PlugNlp again(c.geometry, c.friction, c.model.nodes, obj, prior, retry_start,
+                          kRegularisation);
+      NlpSolution t = thread_ipopt_solver().solve(again);
+      iterations += t.iterations;
+      const bool better = obj == PlugObjective::min_phi ? t.x[0] < s.x[0] : t.x[0] > s.x[0];
+      if (ok(t) && (!ok(s) || better)) s = std::move(t);
+    }
+    return s;
+  };
   const PlugNlp lo(c.geometry, c.friction, c.model.nodes, PlugObjective::min_phi, prior, phi0,
                    kRegularisation);
   const PlugNlp hi(c.geometry, c.friction, c.model.nodes, PlugObjective::max_phi, prior, phi0,
                    kRegularisation);
-  const NlpSolution smin = thread_ipopt_solver().solve(lo);
-  const NlpSolution smax = thread_ipopt_solver().solve(hi);
+  const NlpSolution smin = extreme(PlugObjective::min_phi, phi0, 0.02 * phi_ub,
+                                   [](double phi) { return phi < kStickPhiRad; });
+  const NlpSolution smax = extreme(PlugObjective::max_phi, phi0, 0.98 * phi_ub,
+                                   [&](double phi) { return phi > phi_ub - 0.01 * kPi / 180; });
   r.solver.message = "max: " + describe(smax) + "; min: " + describe(smin);
-  auto ok = [](const NlpSolution& s) {
-    return s.status == NlpStatus::solved || s.status == NlpStatus::acceptable;
-  };
   if (smax.status == NlpStatus::infeasible) {
     r.bounds = b;
     return set_stick(r, "no non-negative pressure field satisfies the balances (stick)");
@@ -47,7 +70,10 @@ void solve_bounds(const CaseSpec& c, SolveResult& r) {
   fill_from_solution(c, lo, smin, BalanceForm::corrected, r);
   b.phi_b_min_rad = r.phi_b_rad < kStickPhiRad ? 0.0 : r.phi_b_rad;
   fill_from_solution(c, hi, smax, BalanceForm::corrected, r);  // the result is the upper end
+  // phi_UB is a rigorous bound; an excess of order the constraint tolerance (1e-9 rad) is clipped.
+  r.phi_b_rad = std::min(r.phi_b_rad, phi_ub);
   b.phi_b_max_rad = r.phi_b_rad;
+  r.solver.iterations = iterations;
   auto q = [&](double phi) {
     const PlugKinematics k = plug_kinematics(c.geometry, omega, phi);
     return discharge(c.geometry, c.material.solid_fraction, c.material.particle_density_kg_m3,

@@ -184,6 +184,9 @@ struct IpoptSolver::Impl {
     num("acceptable_tol", 1e-8);
     num("acceptable_constr_viol_tol", 1e-10);
     integer("max_iter", o.max_iter);
+    // Ipopt relaxes every bound, and the inequality constraints, by 1e-8 relative by default; the
+    // side-face sign conditions and non-negative pressures are to hold exactly.
+    num("bound_relax_factor", 0.0);
     for (const auto& [k, v] : o.extra) {
       char* end = nullptr;
       const long iv = std::strtol(v.c_str(), &end, 10);
@@ -210,6 +213,7 @@ IpoptSolver::~IpoptSolver() = default;
 
 NlpSolution IpoptSolver::solve(const Nlp& nlp) {
   NlpSolution out;
+  out.x = nlp.x_start;  // replaced by the solver's point when it reports one
   if (!impl_->setup_error.empty()) {
     out.message = impl_->setup_error;
     return out;
@@ -246,7 +250,7 @@ NlpSolution IpoptSolver::solve(const Nlp& nlp) {
     out.iterations = impl_->app->Statistics()->IterationCount();
   if (out.x.size() != static_cast<std::size_t>(nlp.n)) {
     out.status = NlpStatus::failed;
-    if (out.x.empty()) out.x = nlp.x_start;
+    out.x = nlp.x_start;
   }
   return out;
 }
