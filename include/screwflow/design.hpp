@@ -61,9 +61,11 @@ struct SweepPoint {
   SolveResult result;
 };
 
-// Solves every point (closure-major, then param2, then param) with OpenMP. The points are solved
-// independently and stored by index, so the result is the same for any thread count. All points are
-// built and validated before any is solved: bad input throws InputError and solves nothing.
+// Solves every point (closure-major, then param2, then param): closed forms in an OpenMP loop,
+// Ipopt closures in one child process per OpenMP thread (see solve_thread_safe). The points are
+// solved independently and stored by index, so the result is the same for any thread count. All
+// points are built and validated before any is solved: bad input throws InputError and solves
+// nothing.
 std::vector<SweepPoint> run_sweep(const CaseSpec& base, const SweepSpec& spec);
 
 // ---------------------------------------------------------------------------------------------
