@@ -164,6 +164,7 @@ TEST_CASE("A run that blows up stops with a message instead of producing numbers
   // Far too soft for the speed: the flight drives particles through each other.
   CaseSpec c = small_case();
   c.dem.normal_stiffness_mg_over_d = 3.0;
+  c.operation.speed_rad_s = 150.0;
   c.dem.turns_average = 2;
   const DemResult r = run_dem(c, RunOptions{});
   CHECK(r.status == RunStatus::failed);
