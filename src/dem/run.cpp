@@ -45,7 +45,8 @@ namespace {
 
 constexpr char kMagic[8] = {'S', 'F', 'D', 'E', 'M', 'C', 'K', '1'};
 // Overlap / smaller diameter that counts as a blow-up. Soft (k_n = 1e4 m g / d_p), jammed packings
-// with screw friction reach 0.2 d transiently without any instability; a real blow-up grows past 0.5.
+// with screw friction reach 0.2 d transiently without any instability; a real blow-up grows past
+// 0.5.
 constexpr double kMaxOverlapRatio = 0.5;
 
 using Clock = std::chrono::steady_clock;
