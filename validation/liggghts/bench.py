@@ -58,6 +58,9 @@ def main():
     ap.add_argument("--case", default=os.path.join(ROOT, "validation", "dem_frictionless", "case.toml"))
     ap.add_argument("--set", action="append", default=None)
     ap.add_argument("--dumps-per-turn", type=int, default=4)
+    ap.add_argument("--chord-tolerance", type=float, default=0.0,
+                    help="mesh chord tolerance in m (0: the exporter's default, 0.01 d_p); the LIGGGHTS "
+                         "cost grows with the number of triangles")
     ap.add_argument("--keep", default=None, help="keep the runs in this directory")
     a = ap.parse_args()
     sets = a.set if a.set is not None else [
@@ -68,12 +71,14 @@ def main():
     rows = []
     deck = os.path.join(work, "deck")
     out, _ = run([a.screwflow, "export-liggghts", a.case, *setargs, "--out", deck,
-                  "--dumps-per-turn", str(a.dumps_per_turn)])
+                  "--dumps-per-turn", str(a.dumps_per_turn), "--chord-tolerance", str(a.chord_tolerance)])
     meta = json.load(open(os.path.join(deck, "screwflow_export.json")))
     n = meta["particles"]
     total_steps = meta["average_start_step"] + meta["average_steps"]
     print(f"case {a.case} {' '.join(sets)}: {n} particles, {total_steps} steps, "
-          f"dt {meta['time_step_s']:.4g} s", flush=True)
+          f"dt {meta['time_step_s']:.4g} s, mesh {meta['mesh']['flight_triangles']} + "
+          f"{meta['mesh']['shaft_triangles']} triangles (chord tolerance {meta['mesh']['chord_tolerance_m']:.3g} m)",
+          flush=True)
     res = {}
     for ranks in (1, 2):
         _, wall = run([os.path.join(deck, "run.sh"), str(ranks)])
