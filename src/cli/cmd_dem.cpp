@@ -54,7 +54,11 @@ void add_dem_command(CLI::App& app) {
   sub->add_option("--vtk-every", args->vtk_every,
                   "Write DIR/vtk/particles_<step>.vtk every N steps (0: never)")
       ->type_name("N");
-  sub->add_option("--threads", args->threads, "OpenMP threads (0: dem.threads, else the default)")
+  sub->add_option("--threads", args->threads,
+                  "OpenMP threads (0: dem.threads, else the default). On a machine whose cores are "
+                  "busy with other "
+                  "jobs, set OMP_WAIT_POLICY=passive: spinning at the per-step barriers then costs "
+                  "far more than it saves")
       ->type_name("N");
   sub->add_option("--checkpoint-every", args->checkpoint_every_s,
                   "Wall-clock seconds between periodic checkpoints (0: only on interrupt)")
