@@ -67,6 +67,11 @@ struct DatasetValidation {
   double fz_residual = 0;
   double exact_residual = 0;
   bool calibration_case = false;
+  // A DEM run that did not complete (status "failed" or "interrupted" in summary.json) is reported
+  // but not judged: it says nothing about the model.
+  std::string dem_status = "completed";
+  std::string dem_message;
+  bool judged = true;
   bool pass = false;
 };
 
@@ -82,7 +87,7 @@ struct ValidationReport {
   ValidationSettings settings;
   std::vector<CalibrationResult> calibrations;  // contact, mobilised
   std::vector<DatasetValidation> cases;
-  bool all_pass() const;
+  bool all_pass() const;  // every judged case passes
 };
 
 // Reads a campaign directory and evaluates every dataset. Throws InputError for a missing or

@@ -64,6 +64,9 @@ nlohmann::json report_json(const ValidationReport& rep) {
     }
     c["model"] = model;
     c["residuals"] = {{"fz_over_rb_p", v.fz_residual}, {"exact_over_rb2_p", v.exact_residual}};
+    c["dem"]["status"] = v.dem_status;
+    if (!v.dem_message.empty()) c["dem"]["message"] = v.dem_message;
+    c["judged"] = v.judged;
     c["pass"] = v.pass;
     j["cases"].push_back(c);
   }
@@ -106,9 +109,12 @@ std::string report_table(const ValidationReport& rep) {
                        100 * b.relative_error,
                        std::string(to_string(a.status)) + "/" + to_string(b.status));
     }
-    s += fmt::format("  {}\n", v.pass ? "PASS" : "FAIL");
+    if (!v.judged)
+      s += fmt::format("  NOT JUDGED: the DEM run {} ({})\n", v.dem_status, v.dem_message);
+    else
+      s += fmt::format("  {}\n", v.pass ? "PASS" : "FAIL");
   }
-  s += fmt::format("\n{}\n", rep.all_pass() ? "all cases pass" : "some cases FAIL");
+  s += fmt::format("\n{}\n", rep.all_pass() ? "all judged cases pass" : "some cases FAIL");
   return s;
 }
 

@@ -21,7 +21,7 @@ const char* to_string(FrictionSource s) {
 }
 
 bool ValidationReport::all_pass() const {
-  return std::all_of(cases.begin(), cases.end(), [](const auto& c) { return c.pass; });
+  return std::all_of(cases.begin(), cases.end(), [](const auto& c) { return !c.judged || c.pass; });
 }
 
 namespace {
@@ -192,11 +192,15 @@ ValidationReport validate_campaign(const std::string& directory) {
         if (std::find(rep.settings.calibration.begin(), rep.settings.calibration.end(), l.name) ==
             rep.settings.calibration.end())
           continue;
+        if (l.dem.status != "completed") continue;  // a failed run's pressures are not data
         CaseSpec c = l.spec;
         if (src == FrictionSource::mobilised) c.friction = l.mobilised;
         cs.push_back(c);
         ms.push_back(l.dem.moments);
       }
+      if (cs.empty())
+        throw InputError(settings_file, "calibration", "",
+                         "no calibration dataset completed its DEM run");
       CalibrationResult cal = calibrate_lateral_stress(cs, ms);
       cal.friction = src;
       kw[static_cast<int>(src)] = cal.lateral_stress_ratio;
@@ -234,6 +238,9 @@ ValidationReport validate_campaign(const std::string& directory) {
     const BalanceResiduals res = corrected_residuals(g, l.mobilised, phi, l.dem.moments, side);
     v.fz_residual = res.fz / (g.barrel_radius_m * g.pitch_m);
     v.exact_residual = res.exact / (g.barrel_radius_m * g.barrel_radius_m * g.pitch_m);
+    v.dem_status = l.dem.status;
+    v.dem_message = l.dem.message;
+    v.judged = l.dem.status == "completed";
     v.pass = false;
     for (const auto& p : v.predictions)
       if (p.closure == rep.settings.judged && p.friction == rep.settings.judged_friction) {

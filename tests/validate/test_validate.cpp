@@ -31,7 +31,7 @@ std::string case_text(double pitch_ratio, double mu_screw) {
 // A dataset whose DEM "measured" V_a is factor times the frictionless closed form and whose wall
 // moments are those of the lateral-stress closure with ratio kw.
 void write_dataset(const fs::path& dir, double pitch_ratio, double mu_screw, double factor,
-                   double kw) {
+                   double kw, const std::string& status = "completed") {
   fs::create_directories(dir);
   std::ofstream(dir / "case.toml") << case_text(pitch_ratio, mu_screw);
   const CaseSpec c = load_case((dir / "case.toml").string());
@@ -48,6 +48,8 @@ void write_dataset(const fs::path& dir, double pitch_ratio, double mu_screw, dou
   s.moments = isotropic_moments(c.geometry, c.friction, PushShape::line, kw, phi);
   s.mean_barrel_pressure_pa = 100;
   s.mobilised_friction = {0.5, mu_screw, mu_screw, mu_screw};
+  s.status = status;
+  if (status != "completed") s.message = "made to fail";
   dem::MeasuredFields f;
   dem::write_dem_files(dir.string(), s, f);
   // A uniform wall-pressure shape as the DEM prior.
@@ -87,17 +89,27 @@ TEST_CASE("ValidateJudgesASyntheticFrictionlessCampaign", "[validate]") {
   fs::create_directories(dir);
   write_dataset(dir / "a_pd2_good", 2.0, 0.0, 1.02, 1.0);
   write_dataset(dir / "b_pd3_bad", 3.0, 0.0, 0.80, 1.0);
+  write_dataset(dir / "c_failed", 4.0, 0.0, 0.10, 1.0, "failed");
   std::ofstream(dir / "datasets.toml")
       << "tolerance = 0.05\njudged = \"frictionless\"\ncalibration = [\"a_pd2_good\"]\n";
   const ValidationReport rep = validate_campaign(dir.string());
-  REQUIRE(rep.cases.size() == 2);
+  REQUIRE(rep.cases.size() == 3);
   CHECK_FALSE(rep.all_pass());
+  // A DEM run that failed is reported, not judged.
+  CHECK_FALSE(rep.cases[2].judged);
+  CHECK(rep.cases[2].dem_status == "failed");
+  CHECK(rep.cases[0].judged);
   const auto& a = rep.cases[0];
   const auto& b = rep.cases[1];
   CHECK(a.name == "a_pd2_good");
   CHECK(a.pass);
   CHECK_FALSE(b.pass);
   CHECK(a.calibration_case);
+  {
+    // Without the failing case everything judged passes.
+    fs::remove_all(dir / "b_pd3_bad");
+    CHECK(validate_campaign(dir.string()).all_pass());
+  }
   for (const auto& v : {a, b}) {
     // A frictionless screw: every closure gives the closed form, whatever the friction source.
     const double expected_error = 1.0 / (v.name == "a_pd2_good" ? 1.02 : 0.80) - 1.0;
