@@ -70,7 +70,7 @@ for mu in 0 0.3 0.5; do for x in 1 2 3 4 5; do all+=("pd${x}_mu${mu}"); done; do
 for x in 1 3 5; do all+=("pd${x}_mu0.3_gravity"); done
 [ "$#" -gt 0 ] && all=("$@")
 
-commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+commit=${SCREWFLOW_COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}
 for name in "${all[@]}"; do
   x=${name#pd}; x=${x%%_*}
   mu=${name#*_mu}; mu=${mu%%_*}
@@ -80,8 +80,9 @@ for name in "${all[@]}"; do
   cmd="${SCREWFLOW:-./build/screwflow} --threads $threads dem $here/$name/case.toml --out $here/$name --quiet"
   echo "campaign: $name" >&2
   start=$(date +%s)
-  $cmd 2>"$here/$name/dem.log"
+  status=0
+  $cmd 2>"$here/$name/dem.log" || status=$?  # a failed run is data too: summary.json says why
   end=$(date +%s)
-  printf 'command: %s\ncommit: %s\nwall_seconds: %s\ndate: %s\n' "$cmd" "$commit" \
-    "$((end - start))" "$(date -u +%FT%TZ)" >"$here/$name/run.txt"
+  printf 'command: %s\ncommit: %s\nexit_status: %s\nwall_seconds: %s\ndate: %s\n' "$cmd" \
+    "$commit" "$status" "$((end - start))" "$(date -u +%FT%TZ)" >"$here/$name/run.txt"
 done
