@@ -81,6 +81,8 @@ Friction mobilised_friction(const dem::DemSummary& s) {
       wl + wt > 0
           ? (wl * s.mobilised_friction.leading + wt * s.mobilised_friction.trailing) / (wl + wt)
           : 0.5 * (s.mobilised_friction.leading + s.mobilised_friction.trailing);
+  // Round-off of a frictionless wall's shear sum can be -1e-19: friction is never negative.
+  for (double* mu : {&f.barrel, &f.shaft, &f.flight}) *mu = *mu < 1e-9 ? 0.0 : *mu;
   return f;
 }
 
