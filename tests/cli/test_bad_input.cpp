@@ -183,6 +183,21 @@ TEST_CASE("BadOverridesFilesAndOutputsAreRejectedWithStatusTwo", "[cli][hardenin
   CHECK_FALSE(std::filesystem::exists(dir / "no"));
 }
 
+TEST_CASE("APriorCsvWithWrongColumnsIsBadInput", "[cli][hardening]") {
+  const auto dir = scratch_dir("catalogue_prior");
+  write(dir / "prior.csv", "surface,zeta,pressure\nbarrel,0,1\n");
+  write(dir / "case.toml", replace(kGood, "closure = \"isotropic\"",
+                                   "closure = \"least-squares\"\nprior = \"prior.csv\""));
+  const auto out = dir / "r.json";
+  const CliRun r = run_cli("solve " + (dir / "case.toml").string() + " --out " + out.string());
+  INFO(r.err);
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Catch::Contains("prior.csv"));
+  CHECK_THAT(r.err, Catch::Contains("header"));
+  CHECK(lines(r.err) == 1);
+  CHECK_FALSE(std::filesystem::exists(out));
+}
+
 TEST_CASE("AnUnreadableCaseFileIsBadInput", "[cli][hardening]") {
   if (::geteuid() == 0) {
     // root reads every file; a FIFO-free stand-in: a file whose name is not valid is covered above.
