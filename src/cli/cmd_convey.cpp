@@ -33,12 +33,7 @@ std::vector<double> degrees(const std::vector<double>& rad) {
 }
 
 nlohmann::json convey_json(const CaseSpec& c, const ConveyResult& r) {
-  nlohmann::json j;
-  j["name"] = r.name;
-  j["closure"] = to_string(r.closure);
-  j["requested_closure"] = to_string(c.model.closure);
-  j["status"] = to_string(r.status);
-  j["message"] = r.message;
+  nlohmann::json j = result_header_json(r.name, r.closure, c, to_string(r.status), r.message);
   j["mass_flow_kg_s"] = r.mass_flow_kg_s;
   j["discharge_m3_s"] = r.discharge_m3_s;
   j["inlet_discharge_m3_s"] = r.inlet_discharge_m3_s;

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "cli/common.hpp"
+#include "cli/result_json.hpp"
 #include "screwflow/validate.hpp"
 
 namespace screwflow::cli {
@@ -135,6 +136,7 @@ void add_validate_command(CLI::App& app) {
       check_output_file(args->out);
       const ValidationReport rep = validate_campaign(args->dir);
       const nlohmann::json j = report_json(rep);
+      require_finite(j);
       if (!args->out.empty()) emit(args->out, j.dump(2) + "\n");
       emit("", args->json ? j.dump(2) + "\n" : report_table(rep));
       return rep.all_pass() ? kExitOk : kExitFailed;

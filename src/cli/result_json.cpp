@@ -31,13 +31,19 @@ nlohmann::json case_json(const CaseSpec& c) {
   return j;
 }
 
-nlohmann::json result_json(const CaseSpec& c, const SolveResult& r) {
+nlohmann::json result_header_json(const std::string& name, Closure used, const CaseSpec& c,
+                                  const char* status, const std::string& message) {
   nlohmann::json j;
-  j["name"] = r.name;
-  j["closure"] = to_string(r.closure);
+  j["name"] = name;
+  j["closure"] = to_string(used);
   j["requested_closure"] = to_string(c.model.closure);
-  j["status"] = to_string(r.status);
-  j["message"] = r.message;
+  j["status"] = status;
+  j["message"] = message;
+  return j;
+}
+
+nlohmann::json result_json(const CaseSpec& c, const SolveResult& r) {
+  nlohmann::json j = result_header_json(r.name, r.closure, c, to_string(r.status), r.message);
   j["phi_b_deg"] = r.phi_b_rad * kDeg;
   j["alpha_b_deg"] = r.kinematics.alpha_b_rad * kDeg;
   j["pitch_ratio"] = c.geometry.pitch_ratio();

@@ -11,6 +11,11 @@
 namespace screwflow::cli {
 
 nlohmann::json case_json(const CaseSpec& c);
+
+// The keys every result object starts with: name, closure (used), requested_closure, status,
+// message.
+nlohmann::json result_header_json(const std::string& name, Closure used, const CaseSpec& c,
+                                  const char* status, const std::string& message);
 nlohmann::json result_json(const CaseSpec& c, const SolveResult& r);
 std::string result_table(const CaseSpec& c, const SolveResult& r);
 

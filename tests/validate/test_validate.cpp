@@ -136,3 +136,23 @@ TEST_CASE("AMissingOrMalformedCampaignIsBadInput", "[validate]") {
   write_dataset(dir / "x", 2.0, 0.0, 1.0, 1.0);
   CHECK_THROWS_AS(validate_campaign(dir.string()), InputError);
 }
+
+TEST_CASE("TheFlightsMobilisedFrictionIsWeightedByTheNormalLoadOfEachFace", "[validate]") {
+  const fs::path dir = fs::temp_directory_path() / "screwflow_test_validate_weights";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write_dataset(dir / "a", 2.0, 0.3, 1.0, 0.7);
+  dem::DemSummary s = dem::read_dem_summary((dir / "a").string());
+  s.mobilised_friction = {0.2, 0.15, 0.1, 0.3};
+  dem::write_dem_files((dir / "a").string(), s, dem::MeasuredFields{});
+  std::ofstream(dir / "datasets.toml") << "judged = \"isotropic\"\n";
+  const ValidationReport rep = validate_campaign(dir.string());
+  REQUIRE(rep.cases.size() == 1);
+  const auto& m = s.moments;
+  // One coefficient on both faces carries the same total shear as the two faces' own coefficients.
+  const double expected = (0.1 * m.plw0 + 0.3 * m.ptw0) / (m.plw0 + m.ptw0);
+  CHECK(m.ptw0 > m.plw0);  // the pushing face carries more load, so the mean leans to 0.3
+  CHECK(rep.cases[0].dem.mobilised.flight == Approx(expected).epsilon(1e-12));
+  CHECK(rep.cases[0].dem.mobilised.barrel == Approx(0.2));
+  CHECK(rep.cases[0].dem.mobilised.shaft == Approx(0.15));
+}
