@@ -98,51 +98,40 @@ Prediction predict(const Loaded& d, const std::string& closure, FrictionSource s
   CaseSpec c = d.spec;
   if (src == FrictionSource::mobilised) c.friction = d.mobilised;
   c.model.prior_path.clear();
-  if (closure == "frictionless") {
-    c.model.closure = Closure::frictionless;
-  } else if (closure == "isotropic") {
-    c.model.closure = Closure::isotropic;
-  } else if (closure == "darnell-mol") {
-    c.model.closure = Closure::darnell_mol;
-  } else if (closure == "least-squares") {
-    c.model.closure = Closure::least_squares;
-  } else if (closure == "least-squares-dem") {
-    c.model.closure = Closure::least_squares;
-    c.model.prior_path = (fs::path(d.dir) / "walls.csv").string();
-  } else if (closure == "calibrated") {
-    c.model.closure = Closure::lateral_stress;
-    c.model.lateral_stress_ratio = calibrated_kw;
-  } else if (closure == "bounds") {
-    c.model.closure = Closure::bounds;
-  }
+  // The closures judged, by their report name: the case's closure and, for the DEM prior, its
+  // walls.csv.
+  static const struct {
+    const char* name;
+    Closure closure;
+  } kTable[] = {{"frictionless", Closure::frictionless},
+                {"isotropic", Closure::isotropic},
+                {"darnell-mol", Closure::darnell_mol},
+                {"least-squares", Closure::least_squares},
+                {"least-squares-dem", Closure::least_squares},
+                {"calibrated", Closure::lateral_stress},
+                {"bounds", Closure::bounds}};
+  for (const auto& e : kTable)
+    if (closure == e.name) c.model.closure = e.closure;
+  if (closure == "least-squares-dem") c.model.prior_path = (fs::path(d.dir) / "walls.csv").string();
+  if (closure == "calibrated") c.model.lateral_stress_ratio = calibrated_kw;
   Prediction p;
   p.closure = closure;
   p.friction = src;
-  if (closure == "frictionless") {
-    // The closed form whatever the screw friction: what the paper's analysis predicts.
-    const double phi = frictionless_phi_b_rad(c.geometry);
-    p.status = Status::converged;
-    p.phi_b_deg = phi * 180 / kPi;
-    p.scaled_axial_velocity = scaled_axial_velocity(c.geometry, phi);
-  } else {
-    SolveResult r;
-    try {
-      r = solve(c);
-    } catch (const InputError& e) {  // e.g. a walls.csv the prior reader rejects
-      p.status = Status::failed;
-      p.message = e.what();
-      return p;
-    }
-    p.status = r.status;
-    p.message = r.message;
-    p.phi_b_deg = r.phi_b_rad * 180 / kPi;
-    p.scaled_axial_velocity = r.kinematics.scaled_axial_velocity;
-    if (r.bounds) {
-      p.phi_b_deg = r.bounds->phi_b_max_rad * 180 / kPi;
-      p.scaled_axial_velocity = scaled_axial_velocity(c.geometry, r.bounds->phi_b_max_rad);
-      p.scaled_axial_velocity_min = scaled_axial_velocity(c.geometry, r.bounds->phi_b_min_rad);
-    }
+  SolveResult r;
+  try {
+    r = solve(
+        c);  // frictionless: the closed form whatever the screw friction (the paper's analysis)
+  } catch (const InputError& e) {  // e.g. a walls.csv the prior reader rejects
+    p.status = Status::failed;
+    p.message = e.what();
+    return p;
   }
+  p.status = r.status;
+  p.message = r.message;
+  p.phi_b_deg = r.phi_b_rad * 180 / kPi;  // bounds: the upper end of the range
+  p.scaled_axial_velocity = r.kinematics.scaled_axial_velocity;
+  if (r.bounds)
+    p.scaled_axial_velocity_min = scaled_axial_velocity(c.geometry, r.bounds->phi_b_min_rad);
   const double v = d.dem.scaled_axial_velocity;
   p.relative_error = v != 0 ? (p.scaled_axial_velocity - v) / v : 0.0;
   return p;
