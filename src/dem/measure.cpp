@@ -176,19 +176,19 @@ void Measurement::add_pair_contact(const double xi[3], const double xj[3], const
 }
 
 void Measurement::add_wall_contact(Surface s, const double x[3], const double xc[3],
-                                   const double f[3], const double slip[3]) {
+                                   const double f[3], const double rel_v[3]) {
   double n[3] = {x[0] - xc[0], x[1] - xc[1], x[2] - xc[2]};
   n[2] -= g_.pitch_m * std::round(n[2] / g_.pitch_m);
   const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   if (!(len > 0)) return;
   for (double& c : n) c /= len;
   const double fn = f[0] * n[0] + f[1] * n[1] + f[2] * n[2];
-  const double sn = slip[0] * n[0] + slip[1] * n[1] + slip[2] * n[2];
-  double u[3] = {slip[0] - sn * n[0], slip[1] - sn * n[1], slip[2] - sn * n[2]};
+  const double sn = rel_v[0] * n[0] + rel_v[1] * n[1] + rel_v[2] * n[2];
+  double u[3] = {rel_v[0] - sn * n[0], rel_v[1] - sn * n[1], rel_v[2] - sn * n[2]};
   const double umag = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
   double shear = 0;
   if (umag > 0) {
-    // The tangential force on the particle opposes the slip; the wall gets the opposite.
+    // The friction on the particle opposes its motion over the wall; the wall gets the opposite.
     shear =
         -((f[0] - fn * n[0]) * u[0] + (f[1] - fn * n[1]) * u[1] + (f[2] - fn * n[2]) * u[2]) / umag;
   }

@@ -332,7 +332,7 @@ DemResult run_dem(const CaseSpec& c, const RunOptions& opt) {
         for (int side = 0; side < 2; ++side) {
           const WallRecord& r = sys.wall_records()[2 * static_cast<std::size_t>(i) + side];
           if (r.surface < 0) continue;
-          meas.add_wall_contact(static_cast<Surface>(r.surface), sys.pos(i), r.c, r.f, r.slip);
+          meas.add_wall_contact(static_cast<Surface>(r.surface), sys.pos(i), r.c, r.f, r.rel_v);
         }
       }
       meas.end_sample();

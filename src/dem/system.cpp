@@ -377,7 +377,7 @@ void System::wall_forces(bool record) {
         for (int c = 0; c < 3; ++c) {
           out->c[c] = q.c[c];
           out->f[c] = f[c];
-          out->slip[c] = vr[c];
+          out->rel_v[c] = v[c] - vw[c];
         }
       }
     };

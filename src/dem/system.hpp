@@ -41,7 +41,9 @@ struct WallRecord {
   int surface = -1;  // Surface as int, or -1 for no contact
   double c[3] = {0, 0, 0};
   double f[3] = {0, 0, 0};
-  double slip[3] = {0, 0, 0};
+  // Velocity of the particle centre minus that of the wall at the contact point (m/s): the
+  // direction the material moves over the wall, which the wall friction opposes.
+  double rel_v[3] = {0, 0, 0};
 };
 
 struct StepDiagnostics {

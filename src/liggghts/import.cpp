@@ -273,10 +273,9 @@ ImportResult import_liggghts(const CaseSpec& c, const std::string& dir) {
       const double tt =
           -(q.s[0] * et[0] * et[0] + q.s[1] * et[1] * et[1] + 2.0 * q.s[3] * et[0] * et[1]);
       meas.add_particle(q.x, q.v, q.radius, mass, tr, tt);
-      auto slip_at = [&](const double xc[3], bool screw) {
-        const Vec arm{xc[0] - q.x[0], xc[1] - q.x[1], xc[2] - q.x[2]};
-        const Vec spin = cross3({q.w[0], q.w[1], q.w[2]}, arm);
-        std::array<double, 3> s{q.v[0] + spin.x, q.v[1] + spin.y, q.v[2] + spin.z};
+      // The particle centre's velocity relative to the wall at xc (see add_wall_contact).
+      auto rel_v_at = [&](const double xc[3], bool screw) {
+        std::array<double, 3> s{q.v[0], q.v[1], q.v[2]};
         if (screw) {  // wall velocity omega e_z x xc
           s[0] -= -omega * xc[1];
           s[1] -= omega * xc[0];
@@ -288,7 +287,7 @@ ImportResult import_liggghts(const CaseSpec& c, const std::string& dir) {
       if (fb2 > 0) {
         const double xc[3] = {q.x[0] * g.barrel_radius_m / rr, q.x[1] * g.barrel_radius_m / rr,
                               q.x[2]};
-        const auto s = slip_at(xc, false);
+        const auto s = rel_v_at(xc, false);
         meas.add_wall_contact(dem::Surface::barrel, q.x, xc, q.f_barrel, s.data());
       }
       const double fs2 =
@@ -319,7 +318,7 @@ ImportResult import_liggghts(const CaseSpec& c, const std::string& dir) {
           const double dist = std::max(gap * cos_a, 0.0);
           for (int i = 0; i < 3; ++i) xc[i] = q.x[i] - dist * nv[i];
         }
-        const auto s = slip_at(xc, true);
+        const auto s = rel_v_at(xc, true);
         meas.add_wall_contact(surf, q.x, xc, q.f_screw, s.data());
         if (surf != dem::Surface::shaft) flight_fz_particles -= q.f_screw[2];
       }

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "dem/system.hpp"
+#include "screwflow/dem/measure.hpp"
 #include "screwflow/geometry.hpp"
 
 using namespace screwflow;
@@ -167,6 +168,61 @@ TEST_CASE("A sphere sliding on a wall ends rolling at 5/7 of its initial speed",
   CHECK(s.vel(i)[2] == Approx(5.0 / 7.0 * v0).epsilon(5e-3));
   // Rolling: the contact point is at rest. n = +e_y at the bottom; v_contact = v_z - R w_x.
   CHECK(s.vel(i)[2] - kR * s.omega(i)[0] == Approx(0.0).margin(1e-4 * v0));
+}
+
+namespace {
+// A sphere on the bottom of the barrel under gravity tilted along the axis, g = (0, -g, g tan b),
+// started at rest; after 5 ms the recorded barrel contacts are measured for 20 ms. Returns the
+// mobilised barrel friction and the sphere's contact-point slip speed at the end.
+double incline_friction(double mu, double tan_b, double& slip_out) {
+  const double tc = kPi / std::sqrt(kKn / kMass);
+  SystemConfig c = open_config(tc / 50);
+  c.barrel = true;
+  c.barrel_law.kn = kKn;
+  c.barrel_law.kt = 2.0 / 7.0 * kKn;
+  c.barrel_law.gn = 0.5 * 2 * std::sqrt(kMass * kKn);
+  c.barrel_law.gt = 0.5 * c.barrel_law.gn;
+  c.barrel_law.mu = mu;
+  System s(c);
+  const double g = 9.81, rb = c.walls.barrel_radius_m;
+  const int i = s.add_particle(0, -(rb - kR + kMass * g / kKn), 0.005, kR, kMass);
+  s.set_gravity(0, -g, g * tan_b);
+  s.prepare();
+  Geometry geo;
+  geo.barrel_radius_m = rb;
+  geo.shaft_radius_m = 0.0;
+  geo.pitch_m = c.walls.pitch_m;
+  MeasureOptions mo;
+  mo.blocks = 1;
+  Measurement m(geo, mo);
+  const int settle = static_cast<int>(0.005 / c.dt_s), steps = static_cast<int>(0.02 / c.dt_s);
+  for (int k = 0; k < settle; ++k) s.step(false);
+  for (int k = 0; k < steps; ++k) {
+    s.step(true);
+    m.begin_sample(0.0, 0);
+    const WallRecord& r = s.wall_records()[2 * static_cast<std::size_t>(i)];
+    REQUIRE(r.surface == static_cast<int>(Surface::barrel));
+    m.add_wall_contact(Surface::barrel, s.pos(i), r.c, r.f, r.rel_v);
+    m.end_sample();
+  }
+  slip_out = std::fabs(s.vel(i)[2] - kR * s.omega(i)[0]);
+  return m.result().wall(Surface::barrel).mobilised_friction;
+}
+}  // namespace
+
+TEST_CASE("Mobilised friction: (2/7) tan b for a sphere rolling down an incline, mu when sliding",
+          "[dem][contact][measure]") {
+  // Rolling without slip (tan b < 3.5 mu): m a = m g sin b - F, I a / R^2 = F with I = 2/5 m R^2,
+  // so F = (2/7) m g sin b against the normal force m g cos b. The contact point is at rest, so
+  // only a measure along the particle's motion over the wall sees this friction.
+  double slip = 0;
+  const double rolling = incline_friction(0.3, 0.2, slip);
+  CHECK(slip < 1e-3 * 0.2 * 9.81 * 0.025);
+  CHECK(rolling == Approx(2.0 / 7.0 * 0.2).epsilon(0.02));
+  // Sliding (tan b > 3.5 mu): the full Coulomb friction mu.
+  const double sliding = incline_friction(0.1, 0.5, slip);
+  CHECK(slip > 0.01);
+  CHECK(sliding == Approx(0.1).epsilon(1e-3));
 }
 
 TEST_CASE("Oblique impacts follow the sticking and gross-sliding regimes (Chung and Ooi test 6)",

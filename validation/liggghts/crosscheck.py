@@ -6,7 +6,8 @@ no gravity, mu_barrel = mu_particle = 0.5, screw frictionless, 1 start-up and 2 
 exported, run with LIGGGHTS and imported, and run with screwflow dem, from the same start.
 
   validation/liggghts/crosscheck.py [--screwflow BIN] [--pd 1 2 ...] [--ranks 2] [--threads 2]
-                                    [--dumps-per-turn 40] [--set KEY=VALUE ...] [--out FILE.md]
+                                    [--dumps-per-turn 40] [--chord-tolerance M] [--set KEY=VALUE ...]
+                                    [--out FILE.md]
 
 Agreement criterion for V_a / (omega r_b): |difference| <= 2 sqrt(se_1^2 + se_2^2) with the
 block-average standard errors of each code. phi_b has no standard error in either summary; its
@@ -40,6 +41,8 @@ def main():
     ap.add_argument("--ranks", type=int, default=2)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--dumps-per-turn", type=int, default=40)
+    ap.add_argument("--chord-tolerance", type=float, default=0.0,
+                    help="mesh chord tolerance in m (0: the exporter's default, 0.01 d_p)")
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--out", default=None, help="also write the table (markdown) here")
     ap.add_argument("--work", default=None, help="keep the runs in this directory")
@@ -55,7 +58,7 @@ def main():
         tag = f"pd{x:g}"
         deck = os.path.join(work, tag, "deck")
         run([a.screwflow, "export-liggghts", a.case, *setargs, "--out", deck,
-             "--dumps-per-turn", str(a.dumps_per_turn)])
+             "--dumps-per-turn", str(a.dumps_per_turn), "--chord-tolerance", str(a.chord_tolerance)])
         run([os.path.join(deck, "run.sh"), str(a.ranks)])
         imp = os.path.join(work, tag, "liggghts")
         run([a.screwflow, "import-liggghts", deck, "--case", a.case, *setargs, "--out", imp])

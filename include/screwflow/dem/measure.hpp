@@ -71,7 +71,7 @@ struct WallBin {
   double coordinate_m = 0;        // bin centre: zeta (barrel, shaft) or r (flights)
   double pressure_pa = 0;         // sum of normal forces on the wall / (bin area * samples)
   double pressure_stderr_pa = 0;  // standard error of the pressure from the block averages
-  double shear_pa = 0;            // sum of the shear force along the local slip / (area * samples)
+  double shear_pa = 0;            // sum of the shear along the relative motion / (area * samples)
   long long samples = 0;          // contacts counted in the bin over all samples
 };
 
@@ -80,7 +80,7 @@ struct WallProfile {
   double lo_m = 0, hi_m = 0;  // coordinate range: [0, p] or [r_s, r_b]
   std::vector<WallBin> bins;
   double mean_pressure_pa = 0;    // total normal force / (surface area * samples)
-  double mean_shear_pa = 0;       // total shear along the slip / (area * samples)
+  double mean_shear_pa = 0;       // total shear along the relative motion / (area * samples)
   double mobilised_friction = 0;  // mean_shear_pa / mean_pressure_pa (0 without contacts)
 };
 
@@ -129,11 +129,14 @@ class Measurement {
   void add_pair_contact(const double xi[3], const double xj[3], const double f_on_i[3]);
 
   // A particle-wall contact: particle centre x, contact point xc on the wall surface, contact force
-  // on the particle f (N), and the slip velocity (velocity of the particle's contact point minus
-  // that of the wall there, m/s). The normal is (x - xc)/|x - xc|. The particle's bin gets the
-  // virial (x - xc).f; the wall bin gets the normal force -f.n and the shear along the slip.
+  // on the particle f (N), and the relative velocity rel_v: velocity of the particle's centre minus
+  // that of the wall at xc (m/s). The normal is (x - xc)/|x - xc|. The particle's bin gets the
+  // virial (x - xc).f; the wall bin gets the normal force -f.n and the shear: the tangential force
+  // on the wall along the tangential part of rel_v. That is the friction the material mobilises
+  // as it moves over the wall, the model's mu, and it counts sticking and rolling contacts (whose
+  // contact point is at rest while the material moves) as well as sliding ones.
   void add_wall_contact(Surface s, const double x[3], const double xc[3], const double f[3],
-                        const double slip[3]);
+                        const double rel_v[3]);
 
   void end_sample();
 
