@@ -27,32 +27,10 @@ using namespace screwflow::dem;
 
 namespace {
 
+// The frictionless-screw validation case (D_b = 16 d_p, k_n = 1e4 m g / d_p) at another pitch.
 CaseSpec bench_case(double pitch_ratio) {
-  const std::string text = R"(
-name = "bench-dem"
-[geometry]
-barrel_diameter = 0.016
-shaft_diameter = 0.0055
-pitch_ratio = )" + std::to_string(pitch_ratio) +
-                           R"(
-flight_thickness = 0.001
-clearance = 0.0001
-[material]
-solid_fraction = 0.56
-particle_density = 2500
-[friction]
-barrel = 0.5
-shaft = 0.0
-flight = 0.0
-[operation]
-speed_rad_s = 20.0
-[dem]
-particle_diameter = 0.001
-normal_stiffness_mg_over_d = 1.0e4
-particle_friction = 0.5
-solid_fraction_target = 0.56
-)";
-  return parse_case(text, "bench");
+  return load_case(SCREWFLOW_SOURCE_DIR "/validation/dem_frictionless/case.toml",
+                   {"geometry.pitch_ratio=" + std::to_string(pitch_ratio)});
 }
 
 double cpu_seconds() {

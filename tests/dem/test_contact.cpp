@@ -34,6 +34,18 @@ SystemConfig open_config(double dt) {
   return c;
 }
 
+// The barrel alone, half-critically damped, k_t = (2/7) k_n, friction mu, dt = t_c / 50.
+SystemConfig damped_barrel_config(double mu) {
+  SystemConfig c = open_config(kPi / std::sqrt(kKn / kMass) / 50);
+  c.barrel = true;
+  c.barrel_law.kn = kKn;
+  c.barrel_law.kt = 2.0 / 7.0 * kKn;
+  c.barrel_law.gn = 0.5 * 2 * std::sqrt(kMass * kKn);
+  c.barrel_law.gt = 0.5 * c.barrel_law.gn;
+  c.barrel_law.mu = mu;
+  return c;
+}
+
 struct Collision {
   double contact_time = 0;
   double v_after = 0;  // relative normal velocity after, separating > 0
@@ -142,14 +154,7 @@ TEST_CASE("Without damping and friction a many-particle system conserves energy"
 }
 
 TEST_CASE("A sphere sliding on a wall ends rolling at 5/7 of its initial speed", "[dem][contact]") {
-  const double tc = kPi / std::sqrt(kKn / kMass);
-  SystemConfig c = open_config(tc / 50);
-  c.barrel = true;
-  c.barrel_law.kn = kKn;
-  c.barrel_law.kt = 2.0 / 7.0 * kKn;
-  c.barrel_law.gn = 0.5 * 2 * std::sqrt(kMass * kKn);
-  c.barrel_law.gt = 0.5 * c.barrel_law.gn;
-  c.barrel_law.mu = 0.3;
+  SystemConfig c = damped_barrel_config(0.3);
   System s(c);
   // On the inside of the barrel at its bottom, pressed down by gravity, sliding along z (the barrel
   // is straight along z, so this is a flat wall for the motion).
@@ -175,14 +180,7 @@ namespace {
 // started at rest; after 5 ms the recorded barrel contacts are measured for 20 ms. Returns the
 // mobilised barrel friction and the sphere's contact-point slip speed at the end.
 double incline_friction(double mu, double tan_b, double& slip_out) {
-  const double tc = kPi / std::sqrt(kKn / kMass);
-  SystemConfig c = open_config(tc / 50);
-  c.barrel = true;
-  c.barrel_law.kn = kKn;
-  c.barrel_law.kt = 2.0 / 7.0 * kKn;
-  c.barrel_law.gn = 0.5 * 2 * std::sqrt(kMass * kKn);
-  c.barrel_law.gt = 0.5 * c.barrel_law.gn;
-  c.barrel_law.mu = mu;
+  SystemConfig c = damped_barrel_config(mu);
   System s(c);
   const double g = 9.81, rb = c.walls.barrel_radius_m;
   const int i = s.add_particle(0, -(rb - kR + kMass * g / kKn), 0.005, kR, kMass);

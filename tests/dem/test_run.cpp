@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "dem/dem_cases.hpp"
 #include "screwflow/case_io.hpp"
 #include "screwflow/dem/dem.hpp"
 
@@ -17,37 +18,12 @@ namespace {
 // D_b = 8 d_p, D_s = 3 d_p, p = D_b, soft, coarse time step (t_c / 5): a turn is ~4600 steps,
 // omega t_c r_b / d_p a little below the validation case (overlaps up to ~0.15 d_p).
 CaseSpec small_case(double pitch_ratio = 1.0) {
-  const std::string text = R"(
-name = "dem-small"
-[geometry]
-barrel_diameter = 0.008
-shaft_diameter = 0.003
-pitch_ratio = )" + std::to_string(pitch_ratio) +
-                           R"(
-flight_thickness = 0.001
-clearance = 0.0001
-[material]
-solid_fraction = 0.56
-particle_density = 2500
-[friction]
-barrel = 0.5
-shaft = 0.0
-flight = 0.0
-[operation]
-speed_rad_s = 30.0
-[dem]
-particle_diameter = 0.001
-normal_stiffness_mg_over_d = 1.0e4
-time_step_fraction = 0.2
-particle_friction = 0.5
-solid_fraction_target = 0.56
-turns_startup = 0
-turns_average = 1
-radial_bins = 4
-seed = 3
-threads = 1
-)";
-  return parse_case(text, "small.toml");
+  testing::SmallConveyor c;
+  c.pitch_ratio = pitch_ratio;
+  c.dem_extra =
+      "time_step_fraction = 0.2\nturns_startup = 0\nturns_average = 1\nradial_bins = 4\nseed = "
+      "3\nthreads = 1\n";
+  return parse_case(testing::small_conveyor_text(c), "small.toml");
 }
 
 bool same_fields(const MeasuredFields& a, const MeasuredFields& b) {

@@ -13,6 +13,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "dem/dem_cases.hpp"
 #include "screwflow/case_io.hpp"
 #include "screwflow/dem/dem.hpp"
 #include "screwflow/liggghts/export.hpp"
@@ -23,33 +24,18 @@ using namespace screwflow::liggghts;
 
 namespace {
 
-const char* kCase = R"(
-name = "lg-test"
-[geometry]
-barrel_diameter = 0.010
-shaft_diameter = 0.004
-pitch_ratio = 0.5
-flight_thickness = 0.001
-clearance = 0.0001
-[material]
-solid_fraction = 0.56
-particle_density = 2500
-[friction]
-barrel = 0.5
-shaft = 0.2
-flight = 0.3
-[operation]
-speed_rad_s = 20
-[dem]
-particle_diameter = 0.001
-normal_stiffness_mg_over_d = 1e4
-particle_friction = 0.4
-radial_bins = 4
-seed = 3
-)";
-
 CaseSpec test_case() {
-  return parse_case(kCase, "test.toml");
+  testing::SmallConveyor c;
+  c.name = "lg-test";
+  c.barrel_diameter_m = 0.010;
+  c.shaft_diameter_m = 0.004;
+  c.pitch_ratio = 0.5;
+  c.shaft_friction = 0.2;
+  c.flight_friction = 0.3;
+  c.particle_friction = 0.4;
+  c.speed_rad_s = 20;
+  c.dem_extra = "radial_bins = 4\nseed = 3\n";
+  return parse_case(testing::small_conveyor_text(c), "test.toml");
 }
 
 const std::string& file_of(const Deck& d, const std::string& name) {
