@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "cli/common.hpp"
+#include "cli/result_json.hpp"
 #include "screwflow/transport.hpp"
 
 namespace screwflow::cli {
@@ -191,7 +192,9 @@ void add_characteristic_command(CLI::App& app) {
       const std::string csv = characteristic_csv(ch);
       if (!args->csv.empty()) emit(args->csv, csv);
       if (args->json) {
-        emit("", characteristic_json(c, ch).dump(2) + "\n");
+        nlohmann::json j = characteristic_json(c, ch);
+        require_finite(j);
+        emit("", j.dump(2) + "\n");
       } else if (args->csv.empty()) {
         emit("", csv);
       }
@@ -204,9 +207,14 @@ void add_characteristic_command(CLI::App& app) {
           std::cerr << "screwflow: characteristic: outlet pressure " << pt.outlet_pressure_pa
                     << " Pa failed: " << pt.result.message << "\n";
         }
-      std::cerr << fmt::format(
-          "screwflow: characteristic: stall at outlet pressure {:.6g} Pa (P_out / P_in = {:.6g})\n",
-          ch.stall_outlet_pressure_pa, ch.max_pressure_ratio);
+      if (ch.max_pressure_ratio > 0)
+        std::cerr << fmt::format(
+            "screwflow: characteristic: stall at outlet pressure {:.6g} Pa (P_out / P_in = "
+            "{:.6g})\n",
+            ch.stall_outlet_pressure_pa, ch.max_pressure_ratio);
+      else
+        std::cerr << "screwflow: characteristic: no stall point (the zero-flow integration "
+                     "failed)\n";
       return failed ? kExitFailed : kExitOk;
     }));
   });

@@ -106,6 +106,22 @@ TEST_CASE("ConveyStallAndBadInputExitCodes", "[transport][cli]") {
   CHECK_THAT(range.err, Catch::Contains("--outlet-pressure"));
 }
 
+TEST_CASE("CharacteristicPastTheRangeOfDoublesFailsClearly", "[transport][cli]") {
+  // 300 turns at mu_b = 0.5: the zero-flow pressure rise exp(int beta dz) passes 1e308. Each point
+  // must fail with the reason (exit 1), no stall is claimed, and the JSON holds no null.
+  const auto dir = scratch_dir("characteristic_overflow");
+  write(dir / "c.toml", kCase);
+  const std::string c = (dir / "c.toml").string();
+  const CliRun r = run_cli("characteristic " + c +
+                           " --set conveyor.turns=300 --outlet-pressure 2000:4000:2 --json");
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Catch::Contains("range of doubles"));
+  CHECK_THAT(r.err, Catch::Contains("no stall point"));
+  CHECK_THAT(r.out, !Catch::Contains("null"));
+  const auto j = nlohmann::json::parse(r.out);
+  for (const auto& pt : j["points"]) CHECK(pt["status"] == "failed");
+}
+
 TEST_CASE("CharacteristicIsMonotoneEndsAtStallAndMeetsSolve", "[transport][cli]") {
   const auto dir = scratch_dir("characteristic");
   write(dir / "c.toml", kCase);
