@@ -269,6 +269,72 @@ TEST_CASE("Oblique impacts follow the sticking and gross-sliding regimes (Chung 
   }
 }
 
+namespace {
+// Two equal spheres in an undamped frictional glancing collision in the x-y plane (relative speed
+// 0.2 m/s, impact parameter R), k_t = (2/7) k_n, mu = 0.3. Returns the change of the total angular
+// momentum about the z axis (orbital + spin, I = 2/5 m R^2) over the collision, and sets the
+// largest overlap and the tangential impulse on sphere 0.
+double glancing_dL(double kn, double& max_overlap, double& tangential_impulse) {
+  const double tc = kPi / std::sqrt(kn / (kMass / 2));
+  SystemConfig c = open_config(tc / 200);
+  c.pair.kn = kn;
+  c.pair.kt = 2.0 / 7.0 * kn;
+  c.pair.mu = 0.3;
+  System s(c);
+  s.add_particle(-kR - 1e-6, -0.5 * kR, 0.005, kR, kMass);
+  s.add_particle(kR + 1e-6, 0.5 * kR, 0.005, kR, kMass);
+  const double w0[3] = {0, 0, 0};
+  const double va[3] = {0.1, 0, 0}, vb[3] = {-0.1, 0, 0};
+  s.set_velocity(0, va, w0);
+  s.set_velocity(1, vb, w0);
+  s.prepare();
+  const double inertia = 0.4 * kMass * kR * kR;
+  auto lz = [&]() {
+    double l = 0;
+    for (int i = 0; i < 2; ++i)
+      l +=
+          kMass * (s.pos(i)[0] * s.vel(i)[1] - s.pos(i)[1] * s.vel(i)[0]) + inertia * s.omega(i)[2];
+    return l;
+  };
+  const double l0 = lz();
+  max_overlap = 0;
+  bool touched = false;
+  for (int k = 0; k < 100000; ++k) {
+    s.step(false);
+    const double d = std::hypot(s.pos(1)[0] - s.pos(0)[0], s.pos(1)[1] - s.pos(0)[1]);
+    if (d < 2 * kR) {
+      touched = true;
+      max_overlap = std::max(max_overlap, 2 * kR - d);
+    } else if (touched) {
+      break;
+    }
+  }
+  // The impulse on sphere 0 perpendicular to the line of centres at the end (~ the contact
+  // tangent): the spin it gained is R J_t / I.
+  tangential_impulse = inertia * std::fabs(s.omega(0)[2]) / kR;
+  return lz() - l0;
+}
+}  // namespace
+
+TEST_CASE("Angular momentum is conserved to the order of the overlap (contact arm R)",
+          "[dem][contact]") {
+  // With the torque arm R of each sphere (the LIGGGHTS convention), the pair's spin torques exceed
+  // the orbital one by delta n x f_t: dL/dt = delta f_t, so |dL| <= delta_max J_t, and dL falls as
+  // delta ~ k_n^(-1/2) when the contact stiffens.
+  double d1 = 0, j1 = 0, d2 = 0, j2 = 0;
+  const double dl1 = glancing_dL(kKn, d1, j1);
+  const double dl2 = glancing_dL(16 * kKn, d2, j2);
+  const double l_scale = kMass * 0.2 * kR;  // the orbital angular momentum of the pair
+  INFO("dL " << dl1 << " and " << dl2 << " of " << l_scale << "; overlaps " << d1 << ", " << d2
+             << "; J_t " << j1 << ", " << j2);
+  REQUIRE(j1 > 0.05 * kMass * 0.1);  // friction really acted
+  CHECK(std::fabs(dl1) <= d1 * j1);
+  CHECK(std::fabs(dl2) <= d2 * j2);
+  CHECK(d1 / d2 == Approx(4.0).epsilon(0.05));
+  CHECK(std::fabs(dl1 / dl2) == Approx(4.0).epsilon(0.05));
+  CHECK(std::fabs(dl1) < 0.1 * l_scale);
+}
+
 TEST_CASE("Pair forces cancel: total force is the wall force and axial momentum is conserved",
           "[dem][contact]") {
   const double tc = kPi / std::sqrt(kKn / kMass);
