@@ -66,6 +66,9 @@ struct DatasetValidation {
   // by r_b p (Fz) and r_b^2 p (exact): how far the DEM's plug is from a rigid one.
   double fz_residual = 0;
   double exact_residual = 0;
+  // V_a / (omega r_b) of a rigid plug sliding at the DEM's phi_b: tan a tan phi / (tan a + tan phi)
+  // with a = alpha_b. Against the DEM's mass-averaged V_a it says how rigid the plug moves.
+  double rigid_plug_scaled_axial_velocity = 0;
   bool calibration_case = false;
   // A DEM run that did not complete (status "failed" or "interrupted" in summary.json) is reported
   // but not judged: it says nothing about the model.

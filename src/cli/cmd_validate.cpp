@@ -65,6 +65,7 @@ nlohmann::json report_json(const ValidationReport& rep) {
     }
     c["model"] = model;
     c["residuals"] = {{"fz_over_rb_p", v.fz_residual}, {"exact_over_rb2_p", v.exact_residual}};
+    c["dem"]["rigid_plug_scaled_axial_velocity"] = v.rigid_plug_scaled_axial_velocity;
     c["dem"]["status"] = v.dem_status;
     if (!v.dem_message.empty()) c["dem"]["message"] = v.dem_message;
     c["judged"] = v.judged;
@@ -96,9 +97,11 @@ std::string report_table(const ValidationReport& rep) {
         v.gravity ? "on" : "off", v.calibration_case ? "  [calibration case]" : "");
     s += fmt::format(
         "  DEM      V_a/(w r_b) = {:.4f} +- {:.4f}   phi_b = {:.2f} deg   "
-        "rigid-plug residuals: Fz {:.2e}, exact {:.2e}\n",
+        "rigid-plug residuals: Fz {:.2e}, exact {:.2e}\n"
+        "           rigid plug at this phi_b: V_a/(w r_b) = {:.4f} (DEM / rigid plug {:.3f})\n",
         v.dem.scaled_axial_velocity, v.dem.scaled_axial_velocity_stderr, v.dem.phi_b_deg,
-        v.fz_residual, v.exact_residual);
+        v.fz_residual, v.exact_residual, v.rigid_plug_scaled_axial_velocity,
+        v.dem.scaled_axial_velocity / v.rigid_plug_scaled_axial_velocity);
     s += fmt::format("  {:<20} {:>9} {:>8} {:>9} {:>8} {:>9}\n", "closure", "contact", "error",
                      "mobilised", "error", "status");
     const std::size_t n = v.predictions.size() / 2;

@@ -229,6 +229,7 @@ ValidationReport validate_campaign(const std::string& directory) {
     const BalanceResiduals res = corrected_residuals(g, l.mobilised, phi, l.dem.moments, side);
     v.fz_residual = res.fz / (g.barrel_radius_m * g.pitch_m);
     v.exact_residual = res.exact / (g.barrel_radius_m * g.barrel_radius_m * g.pitch_m);
+    v.rigid_plug_scaled_axial_velocity = scaled_axial_velocity(g, phi);
     v.dem_status = l.dem.status;
     v.dem_message = l.dem.message;
     v.judged = l.dem.status == "completed";

@@ -25,6 +25,18 @@ TEST_CASE("FrictionlessScaledVelocityMatchesThePapersClosedForm", "[core]") {
   }
 }
 
+TEST_CASE("AtAnyPlugAngleTheVelocityFollowsFromTheTwoSlipDirections", "[core]") {
+  // V_z = tan(phi) Omega r_b (slip over the barrel) and V_z = tan(alpha) (omega - Omega) r_b
+  // (slip along the flight) give V_z / (omega r_b) = tan a tan phi / (tan a + tan phi).
+  for (double x : {0.5, 1.0, 3.0, 5.0})
+    for (double deg : {1.0, 10.0, 22.14, 45.0, 80.0}) {
+      const Geometry g = make(0.008, 0.00275, x);
+      const double ta = x * 2 * 0.008 / (2 * kPi * 0.008), tp = std::tan(deg * kPi / 180);
+      CHECK(scaled_axial_velocity(g, deg * kPi / 180) ==
+            Approx(ta * tp / (ta + tp)).epsilon(1e-12));
+    }
+}
+
 TEST_CASE("FrictionlessVelocityPeaksAtOneHalfAtPitchRatioPi", "[core]") {
   const Geometry g = make(0.019, 0.0065, kPi);
   CHECK(scaled_axial_velocity(g, frictionless_phi_b_rad(g)) == Approx(0.5).epsilon(1e-14));

@@ -122,6 +122,9 @@ TEST_CASE("ValidateJudgesASyntheticFrictionlessCampaign", "[validate]") {
     // The made-up DEM field is an exact rigid-plug solution.
     CHECK(std::abs(v.fz_residual) < 1e-12);
     CHECK(std::abs(v.exact_residual) < 1e-12);
+    // At the frictionless phi_b = pi/2 - alpha_b the rigid plug moves at sin(a) cos(a).
+    const double x = v.pitch_ratio, tan_a = x * 0.016 / (2 * kPi * 0.008);
+    CHECK(v.rigid_plug_scaled_axial_velocity == Approx(tan_a / (1 + tan_a * tan_a)).epsilon(1e-12));
   }
 }
 
