@@ -7,7 +7,8 @@ defaults: validation/campaign, validation/campaign/validate.json, validation/fig
 Writes
   axial_velocity.png  V_a / (omega r_b) against p/d: DEM points with 2-standard-error bars and the
                       model per closure, one panel per screw friction (and one with gravity);
-                      the frictionless closed form pi x / (x^2 + pi^2) as a curve.
+                      the frictionless closed form pi x / (x^2 + pi^2) as a curve; open stars:
+                      the V_a a rigid plug would have at the DEM's own phi_b.
   profiles_<dataset-group>.png  radial profiles of solid fraction, V_z, V_theta and pressure per p/d.
 Uses Debian's python3-matplotlib (run it with /usr/bin/python3).
 """
@@ -64,6 +65,8 @@ for ax, g in zip(axes[0], names):
     ax.errorbar(x, [c["dem"]["scaled_axial_velocity"] for c in cases],
                 yerr=[2 * c["dem"]["scaled_axial_velocity_stderr"] for c in cases], fmt="k*", ms=9,
                 capsize=3, label="DEM (2 s.e.)", zorder=5)
+    ax.plot(x, [c["dem"]["rigid_plug_scaled_axial_velocity"] for c in cases], "k*", ms=9,
+            mfc="none", label="rigid plug at the DEM's phi_b", zorder=5)
     ax.set_title(g)
     ax.set_xlabel("p / D_b")
     ax.grid(alpha=0.3)
