@@ -15,7 +15,7 @@
 //   (velocity fluctuations about the bin mean), over the free bin volume. Wall contacts are not in
 //   the virial.
 // - phi_b = atan(v_z / v_theta) of the outermost bin.
-// - barrel: exact, from each particle's barrel force (fix wall/gran store_force): normal = -F . e_r,
+// - barrel: exact, from each particle's barrel force (wall/gran store_force): normal = -F . e_r,
 //   shear = the tangential force along the particle centre's velocity relative to the wall (as in
 //   screwflow dem; see dem::Measurement::add_wall_contact).
 // - shaft and flights: LIGGGHTS 3.8 allows one mesh wall fix, so store_force gives the sum of the
