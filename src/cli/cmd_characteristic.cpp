@@ -4,9 +4,6 @@
 // be on PATH; Debian package gnuplot-nox); --script FILE.gp writes the gnuplot script with the data
 // inline.
 
-#include <unistd.h>
-
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -16,6 +13,7 @@
 
 #include "cli/common.hpp"
 #include "cli/result_json.hpp"
+#include "screwflow/gnuplot.hpp"
 #include "screwflow/transport.hpp"
 
 namespace screwflow::cli {
@@ -136,33 +134,6 @@ std::string gnuplot_script(const CaseSpec& c, const Characteristic& ch, const st
   return s;
 }
 
-// Runs gnuplot on the script, writing to a temporary file next to path, then renames it over path.
-void run_gnuplot(const CaseSpec& c, const Characteristic& ch, const std::string& path) {
-  const std::string terminal = terminal_for(path);
-  const std::filesystem::path target(path);
-  const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : ".";
-  const std::filesystem::path tmp = dir / fmt::format(".{}.tmp.{}{}", target.filename().string(),
-                                                      ::getpid(), target.extension().string());
-  const std::string script = gnuplot_script(c, ch, terminal, tmp.string());
-  FILE* pipe = ::popen("gnuplot", "w");
-  if (!pipe) throw std::runtime_error("--plot: cannot start gnuplot");
-  std::fwrite(script.data(), 1, script.size(), pipe);
-  const int status = ::pclose(pipe);
-  std::error_code ec;
-  if (status != 0 || !std::filesystem::exists(tmp, ec)) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("--plot " + path + ": gnuplot failed (status " +
-                             std::to_string(status) +
-                             "); is gnuplot installed (Debian: gnuplot-nox)? --script FILE.gp "
-                             "writes the script instead");
-  }
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw UsageError("--plot " + path + ": cannot rename the plot into place: " + ec.message());
-  }
-}
-
 }  // namespace
 
 void add_characteristic_command(CLI::App& app) {
@@ -199,7 +170,12 @@ void add_characteristic_command(CLI::App& app) {
         emit("", csv);
       }
       if (!args->script.empty()) emit(args->script, gnuplot_script(c, ch, "", ""));
-      if (!args->plot.empty()) run_gnuplot(c, ch, args->plot);
+      if (!args->plot.empty()) {
+        const std::string terminal = terminal_for(args->plot);
+        draw_with_gnuplot(args->plot, [&](const std::string& tmp) {
+          return gnuplot_script(c, ch, terminal, tmp);
+        });
+      }
       bool failed = false;
       for (const auto& pt : ch.points)
         if (pt.result.status == ConveyStatus::failed) {

@@ -2,4 +2,4 @@
 screwflow_add_module(design
   SOURCES parameters.cpp sweep.cpp optimize.cpp plot.cpp solve_guard.cpp process_pool.cpp
   PUBLIC screwflow::model screwflow::case
-  PRIVATE NLopt::nlopt OpenMP::OpenMP_CXX fmt::fmt)
+  PRIVATE screwflow::report NLopt::nlopt OpenMP::OpenMP_CXX fmt::fmt)

@@ -1,19 +1,14 @@
 // Sweep plots by gnuplot (Debian gnuplot-nox): a self-contained script with inline data, piped to
 // the gnuplot executable, which writes the SVG or PNG to a temporary file renamed over the target.
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
 #include "screwflow/case_io.hpp"
 #include "screwflow/design.hpp"
+#include "screwflow/gnuplot.hpp"
 
 namespace screwflow::design {
 
@@ -191,39 +186,8 @@ std::string sweep_plot_script(const std::vector<SweepPoint>& points, const Sweep
 void write_sweep_plot(const std::vector<SweepPoint>& points, const SweepSpec& spec,
                       const std::string& path) {
   const std::string terminal = plot_terminal_for(path);
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(std::rand());
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp" + tag + "." + terminal);
-  const fs::path err = fs::temp_directory_path() / ("screwflow_gnuplot_" + tag + ".err");
-  const char* exe = std::getenv("SCREWFLOW_GNUPLOT");
-  const std::string cmd = std::string(exe && *exe ? exe : "gnuplot") + " 2>'" + err.string() + "'";
-  const std::string script = sweep_plot_script(points, spec, terminal, tmp.string());
-  FILE* pipe = ::popen(cmd.c_str(), "w");
-  if (!pipe) throw std::runtime_error("cannot run gnuplot for " + path);
-  std::fwrite(script.data(), 1, script.size(), pipe);
-  const int rc = ::pclose(pipe);
-  std::string msg;
-  {
-    std::ifstream in(err);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    msg = ss.str();
-  }
-  std::error_code ec;
-  fs::remove(err, ec);
-  if (rc != 0 || !fs::exists(tmp) || fs::file_size(tmp, ec) == 0) {
-    fs::remove(tmp, ec);
-    if (msg.size() > 400) msg = msg.substr(0, 400) + "...";
-    throw std::runtime_error("gnuplot failed to draw " + path + " (exit " + std::to_string(rc) +
-                             "): " + msg);
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp);
-    throw std::runtime_error("cannot write " + path + ": " + ec.message());
-  }
+  draw_with_gnuplot(
+      path, [&](const std::string& tmp) { return sweep_plot_script(points, spec, terminal, tmp); });
 }
 
 }  // namespace screwflow::design

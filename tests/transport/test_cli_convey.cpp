@@ -122,6 +122,23 @@ TEST_CASE("CharacteristicPastTheRangeOfDoublesFailsClearly", "[transport][cli]")
   for (const auto& pt : j["points"]) CHECK(pt["status"] == "failed");
 }
 
+TEST_CASE("AFailingGnuplotLeavesNoPlotAndNoTemporaryFile", "[transport][cli]") {
+  const auto dir = scratch_dir("characteristic_bad_gnuplot");
+  write(dir / "c.toml", kCase);
+  ::setenv("SCREWFLOW_GNUPLOT", "false", 1);  // exits 1 without drawing
+  const CliRun r = run_cli("characteristic " + (dir / "c.toml").string() +
+                           " --outlet-pressure 1000:2000:2 --plot " + (dir / "c.png").string());
+  ::unsetenv("SCREWFLOW_GNUPLOT");
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Catch::Contains("gnuplot failed to draw"));
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    INFO(e.path());
+    ++files;
+  }
+  CHECK(files == 1);  // c.toml only
+}
+
 TEST_CASE("CharacteristicIsMonotoneEndsAtStallAndMeetsSolve", "[transport][cli]") {
   const auto dir = scratch_dir("characteristic");
   write(dir / "c.toml", kCase);
