@@ -26,6 +26,20 @@ bool ValidationReport::all_pass() const {
 
 namespace {
 
+// The closures judged, by their report name, in report order: the case's closure to solve with
+// ("least-squares-dem" also takes the dataset's walls.csv as prior, "calibrated" the fitted K_w).
+struct JudgedClosure {
+  const char* name;
+  Closure closure;
+};
+constexpr JudgedClosure kClosures[] = {{"frictionless", Closure::frictionless},
+                                       {"isotropic", Closure::isotropic},
+                                       {"darnell-mol", Closure::darnell_mol},
+                                       {"least-squares", Closure::least_squares},
+                                       {"least-squares-dem", Closure::least_squares},
+                                       {"calibrated", Closure::lateral_stress},
+                                       {"bounds", Closure::bounds}};
+
 ValidationSettings read_settings(const std::string& file) {
   toml::table t;
   try {
@@ -46,7 +60,11 @@ ValidationSettings read_settings(const std::string& file) {
       s.tolerance = *x;
     } else if (key == "judged") {
       const auto x = v.value<std::string>();
-      if (!x) throw InputError(file, key, "", "must be a closure name");
+      std::string names;
+      for (const auto& e : kClosures) names += std::string(names.empty() ? "" : ", ") + e.name;
+      const bool known = x && std::any_of(std::begin(kClosures), std::end(kClosures),
+                                          [&](const JudgedClosure& e) { return *x == e.name; });
+      if (!known) throw InputError(file, key, x.value_or(""), "must be one of " + names);
       s.judged = *x;
     } else if (key == "judged_friction") {
       const auto x = v.value<std::string>();
@@ -98,19 +116,7 @@ Prediction predict(const Loaded& d, const std::string& closure, FrictionSource s
   CaseSpec c = d.spec;
   if (src == FrictionSource::mobilised) c.friction = d.mobilised;
   c.model.prior_path.clear();
-  // The closures judged, by their report name: the case's closure and, for the DEM prior, its
-  // walls.csv.
-  static const struct {
-    const char* name;
-    Closure closure;
-  } kTable[] = {{"frictionless", Closure::frictionless},
-                {"isotropic", Closure::isotropic},
-                {"darnell-mol", Closure::darnell_mol},
-                {"least-squares", Closure::least_squares},
-                {"least-squares-dem", Closure::least_squares},
-                {"calibrated", Closure::lateral_stress},
-                {"bounds", Closure::bounds}};
-  for (const auto& e : kTable)
+  for (const auto& e : kClosures)
     if (closure == e.name) c.model.closure = e.closure;
   if (closure == "least-squares-dem") c.model.prior_path = (fs::path(d.dir) / "walls.csv").string();
   if (closure == "calibrated") c.model.lateral_stress_ratio = calibrated_kw;
@@ -119,8 +125,8 @@ Prediction predict(const Loaded& d, const std::string& closure, FrictionSource s
   p.friction = src;
   SolveResult r;
   try {
-    r = solve(
-        c);  // frictionless: the closed form whatever the screw friction (the paper's analysis)
+    // frictionless: the closed form whatever the screw friction (the paper's analysis).
+    r = solve(c);
   } catch (const InputError& e) {  // e.g. a walls.csv the prior reader rejects
     p.status = Status::failed;
     p.message = e.what();
@@ -199,9 +205,6 @@ ValidationReport validate_campaign(const std::string& directory) {
     }
   }
 
-  static const char* const kClosures[] = {"frictionless",  "isotropic",         "darnell-mol",
-                                          "least-squares", "least-squares-dem", "calibrated",
-                                          "bounds"};
   for (const auto& l : data) {
     DatasetValidation v;
     v.name = l.name;
@@ -219,9 +222,9 @@ ValidationReport validate_campaign(const std::string& directory) {
     v.calibration_case = std::find(rep.settings.calibration.begin(), rep.settings.calibration.end(),
                                    l.name) != rep.settings.calibration.end();
     for (FrictionSource src : {FrictionSource::contact, FrictionSource::mobilised})
-      for (const char* c : kClosures) {
-        if (std::string(c) == "calibrated" && rep.settings.calibration.empty()) continue;
-        v.predictions.push_back(predict(l, c, src, kw[static_cast<int>(src)]));
+      for (const auto& e : kClosures) {
+        if (std::string(e.name) == "calibrated" && rep.settings.calibration.empty()) continue;
+        v.predictions.push_back(predict(l, e.name, src, kw[static_cast<int>(src)]));
       }
     const Geometry& g = l.spec.geometry;
     const double phi = l.dem.phi_b_deg * kPi / 180;

@@ -138,6 +138,10 @@ TEST_CASE("AMissingOrMalformedCampaignIsBadInput", "[validate]") {
   std::ofstream(dir / "datasets.toml") << "tolerance = 0.05\ncalibration = [\"nope\"]\n";
   write_dataset(dir / "x", 2.0, 0.0, 1.0, 1.0);
   CHECK_THROWS_AS(validate_campaign(dir.string()), InputError);
+  // A misspelt judged closure would fail every case silently: it is bad input, and named.
+  std::ofstream(dir / "datasets.toml") << "tolerance = 0.05\njudged = \"isotropc\"\n";
+  CHECK_THROWS_WITH(validate_campaign(dir.string()),
+                    Catch::Contains("judged") && Catch::Contains("isotropic"));
 }
 
 TEST_CASE("TheFlightsMobilisedFrictionIsWeightedByTheNormalLoadOfEachFace", "[validate]") {
