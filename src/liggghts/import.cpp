@@ -56,9 +56,10 @@ std::vector<std::pair<long long, std::string>> numbered_files(const std::string&
   return out;
 }
 
-// One particle row of the dump written by the deck (column order fixed by deck.cpp).
+// One particle row of the dump written by the deck (column order fixed by deck.cpp). The spin
+// (omegax ... omegaz) is in the dump for the user; the measurement does not need it.
 struct Row {
-  double radius, x[3], v[3], w[3], f_barrel[3], f_screw[3], s[6];
+  double radius, x[3], v[3], f_barrel[3], f_screw[3], s[6];
 };
 
 // Reads a LIGGGHTS custom dump (one snapshot) with the deck's columns.
@@ -110,9 +111,9 @@ std::vector<Row> read_dump(const std::string& path, long long& step) {
     if (cols[i] != kCols[i]) bad_run(path, cols[i], std::string("column must be ") + kCols[i]);
   std::vector<Row> rows(static_cast<std::size_t>(n));
   for (Row& r : rows) {
-    double id;
-    in >> id >> r.radius >> r.x[0] >> r.x[1] >> r.x[2] >> r.v[0] >> r.v[1] >> r.v[2] >> r.w[0] >>
-        r.w[1] >> r.w[2];
+    double id, spin[3];
+    in >> id >> r.radius >> r.x[0] >> r.x[1] >> r.x[2] >> r.v[0] >> r.v[1] >> r.v[2] >> spin[0] >>
+        spin[1] >> spin[2];
     for (double& f : r.f_barrel) in >> f;
     for (double& f : r.f_screw) in >> f;
     for (double& s : r.s) in >> s;

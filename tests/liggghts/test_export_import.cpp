@@ -168,7 +168,8 @@ TEST_CASE("The importer reconstructs V_a, wall pressures and speed from a synthe
   }
   // Two snapshots at the rotation start angle plus 2 pi k: particle 1 presses on the barrel with
   // 0.01 N (force on it -0.01 e_r), particle 2 on the shaft with 0.02 N (+0.02 e_r); v_z = 0.1,
-  // 0.3.
+  // 0.3. Particle 1 rolls (spin v_z / R about y: its contact point is at rest) and the barrel holds
+  // it back with 0.003 N along -z.
   const long long steps[2] = {200, 250};
   for (long long s : steps) {
     std::ofstream f(dir + "/post/particles_" + std::to_string(s) + ".dump");
@@ -178,7 +179,8 @@ TEST_CASE("The importer reconstructs V_a, wall pressures and speed from a synthe
       << "ITEM: ATOMS id radius x y z vx vy vz omegax omegay omegaz f_force_wbarrel[1] "
          "f_force_wbarrel[2] f_force_wbarrel[3] f_force_wscrew[1] f_force_wscrew[2] "
          "f_force_wscrew[3] c_str[1] c_str[2] c_str[3] c_str[4] c_str[5] c_str[6]\n";
-    f << "1 " << R << " " << rb - R << " 0 0.0025 0 0 0.1 0 0 0 -0.01 0 0 0 0 0 0 0 0 0 0 0\n";
+    f << "1 " << R << " " << rb - R << " 0 0.0025 0 0 0.1 0 " << 0.1 / R
+      << " 0 -0.01 0 -0.003 0 0 0 0 0 0 0 0 0\n";
     f << "2 " << R << " 0 " << rs + R << " 0.0025 0 0 0.3 0 0 0 0 0 0 0 0.02 0 0 0 0 0 0 0\n";
   }
   {
@@ -201,6 +203,9 @@ TEST_CASE("The importer reconstructs V_a, wall pressures and speed from a synthe
   CHECK(r.fields.wall(dem::Surface::shaft).mean_pressure_pa ==
         Approx(0.02 / (2 * kPi * rs * p)).epsilon(1e-9));
   CHECK(r.fields.wall(dem::Surface::leading).mean_pressure_pa == 0);
+  // The friction the rolling particle mobilises, 0.003 / 0.01, although its contact point is at
+  // rest (the shear is taken along the centre's motion over the wall).
+  CHECK(r.fields.wall(dem::Surface::barrel).mobilised_friction == Approx(0.3).epsilon(1e-12));
   // 2 particles x 200 steps / 2 s in the two rotating runs; 600 / 4 s over all.
   CHECK(r.rotating_particle_steps_per_second == Approx(200.0));
   CHECK(r.particle_steps_per_second == Approx(150.0));
