@@ -242,9 +242,10 @@ void System::build_list() {
 bool System::needs_rebuild() const {
   const double p = cfg_.walls.pitch_m, halfp = 0.5 * p;
   double max2 = 0;
+  // clang-format off
 #pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1) \
-    reduction(max                                                                 \
-              : max2)
+    reduction(max : max2)
+  // clang-format on
   for (int i = 0; i < n_; ++i) {
     const double dx = pos_[3 * i] - build_pos_[3 * i];
     const double dy = pos_[3 * i + 1] - build_pos_[3 * i + 1];
@@ -335,8 +336,10 @@ void System::wall_forces(bool record) {
   const double s = scale_;
   double mr = 0;
   long long escaped = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1) reduction(max : mr) \
-    reduction(+ : escaped)
+  // clang-format off
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1) \
+    reduction(max : mr) reduction(+ : escaped)
+  // clang-format on
   for (int i = 0; i < n_; ++i) {
     const double* x = &pos_[3 * i];
     const double* v = &vel_[3 * i];
