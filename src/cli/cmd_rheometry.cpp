@@ -6,7 +6,9 @@
 // Exit status: 0 done; 1 a cell failed or a file could not be written; 2 bad input; 130 / 143 / 129
 // interrupted by SIGINT / SIGTERM / SIGHUP (points.csv keeps the finished rows; --resume skips them).
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +16,8 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -43,7 +47,12 @@ struct RheometryArgs {
   int threads = 1;
   bool resume = false;
   bool no_wall = false;
+  bool no_bulk = false;
   bool quiet = false;
+  std::vector<double> lateral_ratios;
+  std::string lateral_direction = "slip";
+  double wall_stiffness_number = 0;
+  double lateral_rate_cap = rheometry::kLateralRateCap;
 };
 
 std::atomic<int> g_hangup{0};
@@ -68,8 +77,12 @@ std::string read_text(const std::string& path) {
 }
 
 std::string key_of(const rheometry::Row& w) {
-  return w.kind + "/" + w.surface + "/" + fmt::format("{:.6g}", w.target_inertial_number) + "/" +
-         std::to_string(w.replica);
+  std::string k = w.kind + "/" + w.surface + "/" + fmt::format("{:.6g}", w.target_inertial_number) +
+                  "/" + std::to_string(w.replica);
+  if (w.lateral != rheometry::Lateral::none)
+    k += std::string("/") + rheometry::to_string(w.lateral) +
+         fmt::format("{:.6g}", w.lateral_target);
+  return k;
 }
 
 }  // namespace
@@ -112,6 +125,24 @@ void add_rheometry_command(CLI::App& app) {
   sub->add_flag("--resume", a->resume,
                 "Keep the finished rows of DIR/points.csv and run only the rest");
   sub->add_flag("--no-wall", a->no_wall, "Skip the wall-shear cells");
+  sub->add_flag("--no-bulk", a->no_bulk, "Skip the simple-shear cells (no bulk fit)");
+  sub->add_option("--wall-lateral-ratios", a->lateral_ratios,
+                  "Wall cells with the mean lateral stress held at K times the wall normal stress "
+                  "(a barostat on the period), one series per K, in addition to the uncontrolled "
+                  "cells; K in [0.1, 10]")
+      ->delimiter(',')
+      ->type_name("K1,...");
+  sub->add_option("--wall-lateral-direction", a->lateral_direction,
+                  "Which lateral stress --wall-lateral-ratios controls: slip (sigma_xx, along the "
+                  "wall's motion; default) or transverse (sigma_zz)")
+      ->type_name("slip|transverse");
+  sub->add_option("--wall-lateral-rate-cap", a->lateral_rate_cap,
+                  "Largest |d ln L / dt| of the lateral barostat in units of V / H (default 0.05)")
+      ->type_name("C");
+  sub->add_option("--wall-stiffness-number", a->wall_stiffness_number,
+                  "The wall cells' stiffness number k_n / (P d_p), which sets their normal stress "
+                  "(default: the same P as the simple-shear cells)")
+      ->type_name("KAPPA");
   sub->add_flag("--quiet", a->quiet, "No progress on stderr");
   sub->callback([a]() {
     throw CLI::RuntimeError(guarded([&]() {
@@ -128,10 +159,28 @@ void add_rheometry_command(CLI::App& app) {
       for (double i : a->wall_points)
         if (!(i > 0 && i <= 1)) bad(fmt::format("--wall-points: {} must be in (0, 1]", i));
       if (!(a->pressure >= 0)) bad(fmt::format("--pressure = {}: must be >= 0", a->pressure));
+      for (double kr : a->lateral_ratios)
+        if (!(kr >= 0.1 && kr <= 10))
+          bad(fmt::format("--wall-lateral-ratios: {} must be in [0.1, 10]", kr));
+      if (a->lateral_direction != "slip" && a->lateral_direction != "transverse")
+        bad("--wall-lateral-direction = " + a->lateral_direction + ": must be slip or transverse");
+      const rheometry::Lateral lateral_dir = rheometry::lateral_from_string(
+          a->lateral_direction, "command line", "--wall-lateral-direction");
+      if (a->wall_stiffness_number != 0 &&
+          !(a->wall_stiffness_number >= 10 && a->wall_stiffness_number <= 1e7))
+        bad(fmt::format("--wall-stiffness-number = {}: must be in [10, 1e7]",
+                        a->wall_stiffness_number));
+      if (!(a->lateral_rate_cap > 0 && a->lateral_rate_cap <= 1))
+        bad(fmt::format("--wall-lateral-rate-cap = {}: must be in (0, 1]", a->lateral_rate_cap));
+      if (a->no_bulk && a->no_wall) bad("--no-bulk with --no-wall: nothing to run");
       const double pressure =
           a->pressure > 0 ? a->pressure
                           : k.normal_stiffness_n_m /
                                 (c.dem.particle_diameter_m * rheometry::kDefaultStiffnessNumber);
+      const double wall_pressure =
+          a->wall_stiffness_number > 0
+              ? k.normal_stiffness_n_m / (c.dem.particle_diameter_m * a->wall_stiffness_number)
+              : pressure;
       rheometry::CellOptions base;
       base.pressure_pa = pressure;
       base.transient_strain = a->transient_strain;
@@ -165,7 +214,8 @@ void add_rheometry_command(CLI::App& app) {
                                   {"shaft", c.friction.shaft},
                                   {"flight", c.friction.flight}};
       std::vector<rheometry::Row> todo;
-      auto plan = [&](const std::string& kind, const std::string& surface, double mu, double i) {
+      auto plan = [&](const std::string& kind, const std::string& surface, double mu, double i,
+                      rheometry::Lateral lat = rheometry::Lateral::none, double kr = 0) {
         for (int r = 0; r < a->replicas; ++r) {
           rheometry::Row w;
           w.kind = kind;
@@ -173,21 +223,30 @@ void add_rheometry_command(CLI::App& app) {
           w.wall_friction = mu;
           w.target_inertial_number = i;
           w.replica = r;
-          w.seed =
-              rheometry::replica_seed(c.dem.seed, kind + surface + fmt::format("{:.6g}", mu), i, r);
+          w.lateral = lat;
+          w.lateral_target = kr;
+          std::string tag = kind + surface + fmt::format("{:.6g}", mu);
+          if (lat != rheometry::Lateral::none)
+            tag += rheometry::to_string(lat) + fmt::format("{:.6g}", kr);
+          w.seed = rheometry::replica_seed(c.dem.seed, tag, i, r);
           bool done = false;
           for (const auto& d : rows) done = done || key_of(d) == key_of(w);
           if (!done) todo.push_back(w);
         }
       };
-      for (double i : a->points) plan("bulk", "", 0.0, i);
+      if (!a->no_bulk)
+        for (double i : a->points) plan("bulk", "", 0.0, i);
       // One wall cell per distinct friction: surfaces of equal friction share it.
       if (!a->no_wall)
         for (std::size_t q = 0; q < 3; ++q) {
           bool seen = false;
           for (std::size_t p = 0; p < q; ++p) seen = seen || surfaces[p].mu == surfaces[q].mu;
           if (surfaces[q].mu > 0 && !seen)
-            for (double i : a->wall_points) plan("wall", surfaces[q].name, surfaces[q].mu, i);
+            for (double i : a->wall_points) {
+              plan("wall", surfaces[q].name, surfaces[q].mu, i);
+              for (double kr : a->lateral_ratios)
+                plan("wall", surfaces[q].name, surfaces[q].mu, i, lateral_dir, kr);
+            }
         }
 
       install_interrupt_handlers();
@@ -232,7 +291,11 @@ void add_rheometry_command(CLI::App& app) {
           w.r = rheometry::run_shear_point(c, o);
         } else {
           o.particles = a->wall_particles;
+          o.pressure_pa = wall_pressure;
           o.wall_friction = w.wall_friction;
+          o.lateral = w.lateral;
+          o.lateral_ratio = w.lateral == rheometry::Lateral::none ? 1.0 : w.lateral_target;
+          o.lateral_rate_cap = a->lateral_rate_cap;
           w.r = rheometry::run_wall_point(c, o);
         }
 #pragma omp critical(rheometry_rows)
@@ -251,12 +314,18 @@ void add_rheometry_command(CLI::App& app) {
             if (!quiet_run) progress_end();
             if (!quiet_run)
               std::fprintf(stderr,
-                           "rheometry: [%d/%d] %s %s I = %.3g replica %d: %s, I = %.4g, mu = "
+                           "rheometry: [%d/%d] %s %s I = %.3g replica %d%s: %s, I = %.4g, mu = "
                            "%.4f +- %.4f, phi = %.4f, transient %.2f, %.1f CPU s %s\n",
                            finished, total, w.kind.c_str(), w.surface.c_str(),
-                           w.target_inertial_number, w.replica, rheometry::to_string(w.r.status),
-                           w.r.inertial_number, w.r.mu, w.r.mu_se, w.r.phi, w.r.transient_strain,
-                           w.r.cpu_seconds, w.r.message.c_str());
+                           w.target_inertial_number, w.replica,
+                           w.kind == "wall"
+                               ? fmt::format(" ({} K {:.3g}: K {:.3f}, K_perp {:.3f})",
+                                             rheometry::to_string(w.lateral), w.lateral_target,
+                                             w.r.slip_ratio, w.r.transverse_ratio)
+                                     .c_str()
+                               : "",
+                           rheometry::to_string(w.r.status), w.r.inertial_number, w.r.mu, w.r.mu_se,
+                           w.r.phi, w.r.transient_strain, w.r.cpu_seconds, w.r.message.c_str());
           }
         }
       }
@@ -295,31 +364,69 @@ void add_rheometry_command(CLI::App& app) {
         ws.friction = sf.mu;
         ws.simulated = sf.mu > 0 && !a->no_wall;
         if (sf.mu > 0 && a->no_wall) continue;
-        double wsum = 0, vsum = 0;
-        for (double i : a->wall_points) {
-          if (!ws.simulated) break;
-          std::vector<const rheometry::Row*> reps;
-          for (const auto& w : rows)
-            if (w.kind == "wall" && w.wall_friction == sf.mu &&
-                w.r.status == rheometry::RunStatus::completed &&
-                std::fabs(w.target_inertial_number / i - 1) < 1e-6)
-              reps.push_back(&w);
-          if (reps.empty()) continue;
-          const rheometry::PointSummary p = rheometry::summarize_point(reps);
-          ws.points.push_back(p);
-          const double wt = p.mu_se > 0 ? 1.0 / (p.mu_se * p.mu_se) : 1.0;
-          wsum += wt;
-          vsum += wt * p.mu;
-        }
-        if (wsum > 0) {
-          ws.slip_limit = vsum / wsum;
-          ws.slip_limit_se = 1.0 / std::sqrt(wsum);
+        // The points of one series (lateral control lat at kr) on this wall, one per I.
+        auto series = [&](rheometry::Lateral lat, double kr) {
+          std::vector<rheometry::PointSummary> pts;
+          for (double i : a->wall_points) {
+            std::vector<const rheometry::Row*> reps;
+            for (const auto& w : rows)
+              if (w.kind == "wall" && w.wall_friction == sf.mu &&
+                  w.r.status == rheometry::RunStatus::completed &&
+                  std::fabs(w.target_inertial_number / i - 1) < 1e-6 && w.lateral == lat &&
+                  (lat == rheometry::Lateral::none || std::fabs(w.lateral_target / kr - 1) < 1e-6))
+                reps.push_back(&w);
+            if (!reps.empty()) pts.push_back(rheometry::summarize_point(reps));
+          }
+          return pts;
+        };
+        using VS = std::vector<std::pair<double, double>>;
+        auto mean_of = [](const std::vector<rheometry::PointSummary>& pts, auto get) {
+          VS v;
+          for (const auto& p : pts) v.push_back(get(p));
+          return rheometry::weighted_mean(v);
+        };
+        auto mu_of = [](const rheometry::PointSummary& p) { return std::make_pair(p.mu, p.mu_se); };
+        auto k_of = [](const rheometry::PointSummary& p) {
+          return std::make_pair(p.slip_ratio, p.slip_ratio_se);
+        };
+        auto kp_of = [](const rheometry::PointSummary& p) {
+          return std::make_pair(p.transverse_ratio, p.transverse_ratio_se);
+        };
+        if (ws.simulated) {
+          ws.points = series(rheometry::Lateral::none, 0);
+          std::tie(ws.slip_limit, ws.slip_limit_se) = mean_of(ws.points, mu_of);
+          std::tie(ws.natural_slip_ratio, ws.natural_slip_ratio_se) = mean_of(ws.points, k_of);
+          std::tie(ws.natural_transverse_ratio, ws.natural_transverse_ratio_se) =
+              mean_of(ws.points, kp_of);
+          std::vector<double> ks = a->lateral_ratios;
+          std::sort(ks.begin(), ks.end());
+          ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
+          for (double kr : ks) {
+            rheometry::LateralSummary l;
+            l.lateral = lateral_dir;
+            l.target = kr;
+            l.points = series(lateral_dir, kr);
+            if (l.points.empty()) continue;
+            std::tie(l.slip_limit, l.slip_limit_se) = mean_of(l.points, mu_of);
+            std::tie(l.slip_ratio, l.slip_ratio_se) = mean_of(l.points, k_of);
+            std::tie(l.transverse_ratio, l.transverse_ratio_se) = mean_of(l.points, kp_of);
+            for (const auto& p : l.points) {
+              l.speed_ratio += p.slip_velocity_m_s / p.top_velocity_m_s / l.points.size();
+              if (std::fabs(p.lateral_strain) > std::fabs(l.lateral_strain))
+                l.lateral_strain = p.lateral_strain;
+            }
+            ws.lateral.push_back(l);
+          }
         }
         s.walls.push_back(ws);
       }
       rheometry::Protocol pr;
       pr.pressure_pa = pressure;
       pr.stiffness_number = k.normal_stiffness_n_m / (pressure * c.dem.particle_diameter_m);
+      pr.wall_pressure_pa = wall_pressure;
+      pr.wall_lateral_rate_cap = a->lateral_rate_cap;
+      pr.wall_stiffness_number =
+          k.normal_stiffness_n_m / (wall_pressure * c.dem.particle_diameter_m);
       pr.particles = a->particles;
       pr.wall_particles = a->wall_particles;
       pr.replicas = a->replicas;
@@ -330,17 +437,34 @@ void add_rheometry_command(CLI::App& app) {
         draw_with_gnuplot(a->out + "/rheology.png", [&](const std::string& tmp) {
           return rheometry::gnuplot_script(s, "pngcairo size 1000,420", tmp);
         });
-      std::cout << fmt::format(
-          "{}: mu_s = {:.4f} +- {:.4f}, mu_2 = {:.4f} +- {:.4f}, I_0 = {:.4g} +- {:.2g} (chi2 "
-          "{:.3g} "
-          "/ {} dof, {}); phi_0 = {:.4f} +- {:.4f}, phi slope {:.4g} +- {:.2g}\n",
-          c.name, s.mu.value[0], s.mu.se[0], s.mu.value[1], s.mu.se[1], s.mu.value[2], s.mu.se[2],
-          s.mu.chi2, s.mu.dof, s.mu.message, s.phi.value[0], s.phi.se[0], s.phi.value[1],
-          s.phi.se[1]);
-      for (const auto& ws : s.walls)
+      if (a->no_bulk)
+        std::cout << c.name << ": simple-shear cells not run (--no-bulk)\n";
+      else
+        std::cout << fmt::format(
+            "{}: mu_s = {:.4f} +- {:.4f}, mu_2 = {:.4f} +- {:.4f}, I_0 = {:.4g} +- {:.2g} (chi2 "
+            "{:.3g} "
+            "/ {} dof, {}); phi_0 = {:.4f} +- {:.4f}, phi slope {:.4g} +- {:.2g}\n",
+            c.name, s.mu.value[0], s.mu.se[0], s.mu.value[1], s.mu.se[1], s.mu.value[2], s.mu.se[2],
+            s.mu.chi2, s.mu.dof, s.mu.message, s.phi.value[0], s.phi.se[0], s.phi.value[1],
+            s.phi.se[1]);
+      for (const auto& ws : s.walls) {
         std::cout << fmt::format("  wall {} (friction {:.3g}): slip limit {:.4f} +- {:.4f}{}\n",
                                  ws.surface, ws.friction, ws.slip_limit, ws.slip_limit_se,
                                  ws.simulated ? "" : " (frictionless, exact)");
+        if (ws.simulated)
+          std::cout << fmt::format(
+              "    uncontrolled: K = sigma_xx / sigma_wall {:.3f} +- {:.3f}, K_perp = sigma_zz / "
+              "sigma_wall {:.3f} +- {:.3f}\n",
+              ws.natural_slip_ratio, ws.natural_slip_ratio_se, ws.natural_transverse_ratio,
+              ws.natural_transverse_ratio_se);
+        for (const auto& l : ws.lateral)
+          std::cout << fmt::format(
+              "    {} K imposed {:.3g}: K {:.3f} +- {:.3f}, K_perp {:.3f} +- {:.3f}, slip limit "
+              "{:.4f} +- {:.4f}, wall-layer speed / V {:.2f}, ln L change {:.3f}\n",
+              rheometry::to_string(l.lateral), l.target, l.slip_ratio, l.slip_ratio_se,
+              l.transverse_ratio, l.transverse_ratio_se, l.slip_limit, l.slip_limit_se,
+              l.speed_ratio, l.lateral_strain);
+      }
       std::cout << fmt::format("  {:.1f} CPU s over {} cells\n", s.cpu_seconds, rows.size());
       return failed ? kExitFailed : kExitOk;
     }));

@@ -50,6 +50,12 @@ void Cell::prepare() {
   for (int i = 0; i < n_; ++i)
     if (frozen_[i]) sum += pos_[3 * i + 1], ++nf;
   top_h_ = nf ? sum / nf : box_.ly;
+  double rmax = 0;
+  for (double r : rad_) rmax = std::max(rmax, r);
+  layer_h_ = 2.0 * rmax * std::max(scale_, 1.0);
+  if (!box_.periodic_y && layer_h_ > 0)  // room for the top to rise by half its height
+    layer_.assign(7 * (static_cast<std::size_t>(1.5 * std::max(top_h_, box_.ly) / layer_h_) + 4),
+                  0.0);
   build_list();
   compute_forces();
   prepared_ = true;
@@ -100,6 +106,8 @@ void Cell::build_list() {
   std::fill(disp_.begin(), disp_.end(), 0.0);
   shift_moved_ = 0;
   ly_build_ = box_.ly;
+  lx_build_ = box_.lx;
+  lz_build_ = box_.lz;
   scale_build_ = scale_;
   ++rebuilds_;
 }
@@ -113,7 +121,8 @@ bool Cell::needs_rebuild() const {
   double rmax = 0;
   for (double r : rad_) rmax = std::max(rmax, r);
   const double moved = 2.0 * std::sqrt(m2) + std::fabs(shift_moved_) +
-                       std::fabs(box_.ly - ly_build_) +
+                       std::fabs(box_.ly - ly_build_) + std::fabs(box_.lx - lx_build_) +
+                       std::fabs(box_.lz - lz_build_) +
                        2.0 * std::max(0.0, scale_ - scale_build_) * rmax;
   return moved >= cfg_.skin_m;
 }
@@ -122,6 +131,7 @@ void Cell::compute_forces() {
   std::fill(force_.begin(), force_.end(), 0.0);
   for (double& v : vir_) v = 0;
   for (int c = 0; c < 3; ++c) wall_f_[c] = top_f_[c] = 0;
+  top_moment_ = 0;
   double mr = 0;
   const double dt = cfg_.dt_s;
   const dem::ContactLaw law = cfg_.pair;
@@ -178,10 +188,14 @@ void Cell::compute_forces() {
       vir_[3] += f[0] * d[1];
       vir_[4] += f[0] * d[2];
       vir_[5] += f[1] * d[2];
-      if (frozen_[j] && !frozen_[i])
+      if (frozen_[j] && !frozen_[i]) {
         for (int c = 0; c < 3; ++c) top_f_[c] -= f[c];
-      if (frozen_[i] && !frozen_[j])
+        top_moment_ -= f[1] * xj[1];
+      }
+      if (frozen_[i] && !frozen_[j]) {
         for (int c = 0; c < 3; ++c) top_f_[c] += f[c];
+        top_moment_ += f[1] * xi[1];
+      }
       mr = std::max(mr, delta / (2.0 * std::min(ri, rj)));
     }
   }
@@ -220,6 +234,9 @@ void Cell::compute_forces() {
       F[3 + c] -= R * nxf[c];
       wall_f_[c] -= f[c];
     }
+    // The wall contact's branch runs from the contact point (x, 0, z) to the centre: l = (0, y, 0).
+    vir_[1] += f[1] * y;
+    vir_[3] += f[0] * y;
     ++wall_n_;
     wall_slide_ += std::sqrt(vr[0] * vr[0] + vr[2] * vr[2]);
     wall_vx_ += v[0];
@@ -251,6 +268,47 @@ void Cell::apply_barostat() {
         pos_[3 * i + 1] += dh;
         disp_[3 * i + 1] += dh;
       }
+    const int a = cfg_.lateral_axis;
+    if (a == 0 || a == 2) {
+      // sigma_aa = (sum f_a l_a + sum m v'_a^2) / (Lx Lz h), compression positive.
+      const double vol = box_.lx * box_.lz * top_contact_height();
+      const double sig = (vir_[a] + kin_[a]) / vol;
+      const double cap = cfg_.lateral_rate_cap;
+      const double rate =
+          std::max(-cap, std::min(cap, cfg_.barostat_gain * (sig - cfg_.lateral_stress_pa)));
+      const double sa = std::exp(rate * dt);
+      for (int i = 0; i < n_; ++i) {
+        const double x = pos_[3 * i + a];
+        pos_[3 * i + a] = x * sa;
+        disp_[3 * i + a] += x * (sa - 1.0);
+      }
+      (a == 0 ? box_.lx : box_.lz) *= sa;
+    }
+  }
+}
+
+void Cell::kinetic_about_layers() {
+  // sum m (v - u_layer)^2 = sum m v^2 - (sum m v)^2 / sum m, layer by layer.
+  std::fill(layer_.begin(), layer_.end(), 0.0);
+  const int nl = static_cast<int>(layer_.size() / 7);
+  kin_[0] = kin_[1] = kin_[2] = 0;
+  if (nl == 0) return;
+  for (int i = 0; i < n_; ++i) {
+    if (frozen_[i]) continue;
+    const int l = std::max(0, std::min(nl - 1, static_cast<int>(pos_[3 * i + 1] / layer_h_)));
+    double* q = &layer_[7 * l];
+    const double m = mass_[i];
+    const double* v = &vel_[3 * i];
+    q[0] += m;
+    for (int c = 0; c < 3; ++c) {
+      q[1 + c] += m * v[c];
+      q[4 + c] += m * v[c] * v[c];
+    }
+  }
+  for (int l = 0; l < nl; ++l) {
+    const double* q = &layer_[7 * l];
+    if (q[0] <= 0) continue;
+    for (int c = 0; c < 3; ++c) kin_[c] += q[4 + c] - q[1 + c] * q[1 + c] / q[0];
   }
 }
 
@@ -298,6 +356,7 @@ void Cell::step() {
     }
     kin_yy_ += mass_[i] * v[1] * v[1];
   }
+  if (!box_.periodic_y) kinetic_about_layers();
 }
 
 }  // namespace screwflow::rheometry

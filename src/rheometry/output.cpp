@@ -52,10 +52,60 @@ const char* const kColumns[] = {"kind",
                                 "steps",
                                 "cpu_s",
                                 "max_overlap_ratio",
-                                "profile_u_m_s"};
+                                "profile_u_m_s",
+                                "lateral",
+                                "lateral_ratio_target",
+                                "slip_ratio",
+                                "slip_ratio_se",
+                                "transverse_ratio",
+                                "transverse_ratio_se",
+                                "stress_yy_pa",
+                                "lateral_strain"};
 constexpr int kNumColumns = sizeof kColumns / sizeof kColumns[0];
+// The files written before the lateral columns were added end at profile_u_m_s.
+constexpr int kNumOldColumns = 30;
+
+std::string header_of(int columns) {
+  std::string s;
+  for (int k = 0; k < columns; ++k) s += std::string(k ? "," : "") + kColumns[k];
+  return s + "\n";
+}
 
 }  // namespace
+
+const char* to_string(Lateral l) {
+  switch (l) {
+    case Lateral::slip:
+      return "slip";
+    case Lateral::transverse:
+      return "transverse";
+    case Lateral::none:
+      break;
+  }
+  return "none";
+}
+
+Lateral lateral_from_string(const std::string& text, const std::string& source,
+                            const std::string& key) {
+  if (text == "none") return Lateral::none;
+  if (text == "slip") return Lateral::slip;
+  if (text == "transverse") return Lateral::transverse;
+  throw InputError(source, key, text, "must be none, slip or transverse");
+}
+
+std::pair<double, double> weighted_mean(const std::vector<std::pair<double, double>>& v) {
+  if (v.empty()) return {0.0, 0.0};
+  bool all_positive = true;
+  for (const auto& [x, se] : v) all_positive = all_positive && se > 0;
+  double w = 0, s = 0;
+  for (const auto& [x, se] : v) {
+    const double wi = all_positive ? 1.0 / (se * se) : 1.0;
+    w += wi;
+    s += wi * x;
+  }
+  if (all_positive) return {s / w, 1.0 / std::sqrt(w)};
+  return {s / w, 0.0};
+}
 
 std::uint64_t replica_seed(std::uint64_t case_seed, const std::string& kind, double i,
                            int replica) {
@@ -73,9 +123,7 @@ std::uint64_t replica_seed(std::uint64_t case_seed, const std::string& kind, dou
 }
 
 std::string csv_header() {
-  std::string s;
-  for (int k = 0; k < kNumColumns; ++k) s += std::string(k ? "," : "") + kColumns[k];
-  return s + "\n";
+  return header_of(kNumColumns);
 }
 
 std::string csv_row(const Row& w) {
@@ -92,7 +140,10 @@ std::string csv_row(const Row& w) {
     << g(r.shear_rate_s) << ',' << g(r.top_velocity_m_s) << ',' << g(r.slip_velocity_m_s) << ','
     << g(r.sliding_velocity_m_s) << ',' << g(r.bulk_shear_rate_s) << ',' << r.particles << ','
     << g(r.cell_x_m) << ',' << g(r.cell_y_m) << ',' << g(r.cell_z_m) << ',' << r.steps << ','
-    << g(r.cpu_seconds) << ',' << g(r.max_overlap_ratio) << ',' << prof << '\n';
+    << g(r.cpu_seconds) << ',' << g(r.max_overlap_ratio) << ',' << prof << ','
+    << to_string(w.lateral) << ',' << g(w.lateral_target) << ',' << g(r.slip_ratio) << ','
+    << g(r.slip_ratio_se) << ',' << g(r.transverse_ratio) << ',' << g(r.transverse_ratio_se) << ','
+    << g(r.stress_yy_pa) << ',' << g(r.lateral_strain) << '\n';
   return o.str();
 }
 
@@ -100,11 +151,13 @@ std::vector<Row> parse_csv(const std::string& text, const std::string& path) {
   std::vector<Row> rows;
   std::istringstream in(text);
   std::string line;
-  int ln = 0;
+  int ln = 0, columns = kNumColumns;
   while (std::getline(in, line)) {
     ++ln;
     if (ln == 1) {
-      if (line + "\n" != csv_header())
+      if (line + "\n" == header_of(kNumOldColumns))
+        columns = kNumOldColumns;
+      else if (line + "\n" != csv_header())
         throw InputError(path, "line 1", line.substr(0, 40),
                          "is not the header of a rheometry points.csv");
       continue;
@@ -115,9 +168,9 @@ std::vector<Row> parse_csv(const std::string& text, const std::string& path) {
     std::istringstream ls(line);
     while (std::getline(ls, cell, ',')) f.push_back(cell);
     if (!line.empty() && line.back() == ',') f.push_back("");
-    if (static_cast<int>(f.size()) != kNumColumns)
+    if (static_cast<int>(f.size()) != columns)
       throw InputError(path, "line " + std::to_string(ln), std::to_string(f.size()) + " columns",
-                       "must have " + std::to_string(kNumColumns));
+                       "must have " + std::to_string(columns));
     auto d = [&](int k) {
       try {
         std::size_t used = 0;
@@ -156,6 +209,13 @@ std::vector<Row> parse_csv(const std::string& text, const std::string& path) {
       r.profile_y_d.push_back(bin++ + 0.5);
       r.profile_u_m_s.push_back(std::stod(v));
     }
+    if (columns > kNumOldColumns) {
+      w.lateral =
+          lateral_from_string(f[30], path, "line " + std::to_string(ln) + " column lateral");
+      w.lateral_target = d(31);
+      r.slip_ratio = d(32), r.slip_ratio_se = d(33), r.transverse_ratio = d(34);
+      r.transverse_ratio_se = d(35), r.stress_yy_pa = d(36), r.lateral_strain = d(37);
+    }
     rows.push_back(std::move(w));
   }
   return rows;
@@ -167,6 +227,8 @@ PointSummary summarize_point(const std::vector<const Row*>& reps) {
   p.replicas = n;
   if (n == 0) return p;
   p.target_inertial_number = reps[0]->target_inertial_number;
+  p.lateral = reps[0]->lateral;
+  p.lateral_target = reps[0]->lateral_target;
   auto stat = [&](auto get, auto get_se, double& mean, double& se) {
     mean = 0;
     for (const Row* w : reps) mean += get(w->r);
@@ -189,7 +251,13 @@ PointSummary summarize_point(const std::vector<const Row*>& reps) {
        p.mu_se);
   stat([](const CellResult& r) { return r.phi; }, [](const CellResult& r) { return r.phi_se; },
        p.phi, p.phi_se);
+  stat([](const CellResult& r) { return r.slip_ratio; },
+       [](const CellResult& r) { return r.slip_ratio_se; }, p.slip_ratio, p.slip_ratio_se);
+  stat([](const CellResult& r) { return r.transverse_ratio; },
+       [](const CellResult& r) { return r.transverse_ratio_se; }, p.transverse_ratio,
+       p.transverse_ratio_se);
   for (const Row* w : reps) {
+    p.lateral_strain += w->r.lateral_strain / n;
     p.slip_velocity_m_s += w->r.slip_velocity_m_s / n;
     p.sliding_velocity_m_s += w->r.sliding_velocity_m_s / n;
     p.bulk_shear_rate_s += w->r.bulk_shear_rate_s / n;
@@ -242,6 +310,9 @@ std::string rheology_toml(const CaseSpec& c, const Protocol& p, const Summary& s
   o << "time_step_s = " << g(k.time_step_s) << "\n\n[protocol]\n";
   o << "pressure_pa = " << g(p.pressure_pa) << "\n";
   o << "stiffness_number = " << g(p.stiffness_number) << "   # k_n / (P d_p)\n";
+  o << "wall_pressure_pa = " << g(p.wall_pressure_pa) << "\n";
+  o << "wall_stiffness_number = " << g(p.wall_stiffness_number) << "   # of the wall cells\n";
+  o << "wall_lateral_rate_cap = " << g(p.wall_lateral_rate_cap) << "   # V / H\n";
   o << "particles = " << p.particles << "\n";
   o << "wall_particles = " << p.wall_particles << "\n";
   o << "replicas = " << p.replicas << "\n";
@@ -300,6 +371,42 @@ std::string rheology_toml(const CaseSpec& c, const Protocol& p, const Summary& s
     for (std::size_t q = 0; q < w.points.size(); ++q)
       o << (q ? ", " : "") << g(w.points[q].bulk_shear_rate_s);
     o << "]\n";
+    o << "# the uncontrolled cell's sigma_xx / sigma_wall (slip direction) and sigma_zz / "
+         "sigma_wall\n";
+    o << "natural_lateral_ratio = " << g(w.natural_slip_ratio) << "\n";
+    o << "natural_lateral_ratio_se = " << g(w.natural_slip_ratio_se) << "\n";
+    o << "natural_transverse_ratio = " << g(w.natural_transverse_ratio) << "\n";
+    o << "natural_transverse_ratio_se = " << g(w.natural_transverse_ratio_se) << "\n";
+    // One series per controlled direction: prefix lateral_ (slip direction) or transverse_.
+    for (const Lateral dir : {Lateral::slip, Lateral::transverse}) {
+      std::vector<const LateralSummary*> ser;
+      for (const LateralSummary& l : w.lateral)
+        if (l.lateral == dir) ser.push_back(&l);
+      if (ser.empty()) continue;
+      const std::string pre = dir == Lateral::slip ? "lateral_" : "transverse_";
+      auto arr = [&](const std::string& key, auto get) {
+        o << pre << key << " = [";
+        for (std::size_t q = 0; q < ser.size(); ++q) o << (q ? ", " : "") << g(get(*ser[q]));
+        o << "]\n";
+      };
+      o << "# imposed " << (dir == Lateral::slip ? "sigma_xx" : "sigma_zz")
+        << " / P, the measured ratios to the wall normal stress, the slip limit\n";
+      arr("ratio", [](const LateralSummary& l) { return l.target; });
+      arr("ratio_measured", [](const LateralSummary& l) {
+        return l.lateral == Lateral::slip ? l.slip_ratio : l.transverse_ratio;
+      });
+      arr("ratio_measured_se", [](const LateralSummary& l) {
+        return l.lateral == Lateral::slip ? l.slip_ratio_se : l.transverse_ratio_se;
+      });
+      arr("other_ratio_measured", [](const LateralSummary& l) {
+        return l.lateral == Lateral::slip ? l.transverse_ratio : l.slip_ratio;
+      });
+      arr("slip_limit", [](const LateralSummary& l) { return l.slip_limit; });
+      arr("slip_limit_se", [](const LateralSummary& l) { return l.slip_limit_se; });
+      arr("wall_layer_speed_ratio", [](const LateralSummary& l) { return l.speed_ratio; });
+      arr("strain_of_period", [](const LateralSummary& l) { return l.lateral_strain; });
+      o << pre << "stiffness_number = " << g(p.wall_stiffness_number) << "\n";
+    }
   }
   return o.str();
 }

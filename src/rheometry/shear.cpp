@@ -68,6 +68,10 @@ void check_options(const CaseSpec& c, const CellOptions& o) {
   if (!(o.aspect_y >= 0.5 && o.aspect_y <= 4)) bad("aspect_y", o.aspect_y, "must be in [0.5, 4]");
   if (!(o.wall_friction >= 0)) bad("wall_friction", o.wall_friction, "must be >= 0");
   if (o.slabs < 0 || o.slabs > 50) bad("slabs", o.slabs, "must be in [0, 50]");
+  if (o.lateral != Lateral::none && !(o.lateral_ratio >= 0.1 && o.lateral_ratio <= 10))
+    bad("wall_lateral_ratio", o.lateral_ratio, "must be in [0.1, 10]");
+  if (!(o.lateral_rate_cap > 0 && o.lateral_rate_cap <= 1))
+    bad("wall_lateral_rate_cap", o.lateral_rate_cap, "must be in (0, 1]");
   if (c.dem.size_distribution.empty())
     throw InputError(c.source, "dem.size_distribution", "[]", "must not be empty");
 }
@@ -420,18 +424,28 @@ CellResult run_wall_point(const CaseSpec& c, const CellOptions& o) {
   cell.set_pair_friction(s.k.particle_friction);
   cell.set_wall_friction(o.wall_friction);
   cell.set_barostat(true);
+  const int lateral_axis = o.lateral == Lateral::slip         ? 0
+                           : o.lateral == Lateral::transverse ? 2
+                                                              : -1;
+  if (lateral_axis >= 0)
+    cell.set_lateral(lateral_axis, o.lateral_ratio * s.pressure,
+                     o.lateral_rate_cap * r.shear_rate_s);
 
   double solid = 0;
   for (int i = 0; i < cell.size(); ++i)
     if (!cell.frozen(i)) solid += 4.0 / 3.0 * kPi * std::pow(cell.radius(i), 3);
-  const double area = s.lx * s.lz;
   const int nbins = std::max(2, static_cast<int>(std::ceil(s.ly / s.d_p)) + 1);
   // Per sample: wall shear, wall normal, top height, wall-layer v_x, sliding speed, wall
-  // contacts, then u_x per bin (sum of v_x) and the count per bin.
-  Accum acc(6 + 2 * nbins);
-  std::vector<double> q(6 + 2 * nbins);
+  // contacts, u_x per bin (sum of v_x) and the count per bin, then the cell's sigma_xx, sigma_yy,
+  // sigma_zz, Lx, Lz.
+  const int ks = 6 + 2 * nbins;
+  Accum acc(ks + 5);
+  std::vector<double> q(ks + 5);
+  double l_first = 0, l_last = 0;
   auto sample = [&](int block) {
     std::fill(q.begin(), q.end(), 0.0);
+    const LeBox& b = cell.box();
+    const double area = b.lx * b.lz;
     q[0] = cell.wall_force()[0] / area;
     q[1] = -cell.wall_force()[1] / area;
     q[2] = cell.top_height();
@@ -441,10 +455,18 @@ CellResult run_wall_point(const CaseSpec& c, const CellOptions& o) {
     q[5] = nw;
     for (int i = 0; i < cell.size(); ++i) {
       if (cell.frozen(i)) continue;
-      const int b = std::min(nbins - 1, std::max(0, static_cast<int>(cell.pos(i)[1] / s.d_p)));
-      q[6 + b] += cell.vel(i)[0];
-      q[6 + nbins + b] += 1;
+      const int bin = std::min(nbins - 1, std::max(0, static_cast<int>(cell.pos(i)[1] / s.d_p)));
+      q[6 + bin] += cell.vel(i)[0];
+      q[6 + nbins + bin] += 1;
     }
+    const double vol = area * cell.top_contact_height();
+    for (int e = 0; e < 3; ++e)
+      q[ks + e] = (cell.contact_virial()[e] + cell.kinetic_sum()[e]) / vol;
+    q[ks + 3] = b.lx;
+    q[ks + 4] = b.lz;
+    const double l = lateral_axis == 2 ? b.lz : b.lx;
+    if (l_first == 0) l_first = l;
+    l_last = l;
     acc.add(block, q.data());
   };
   if (!run_strain(cell, s, o, r.shear_rate_s, r, sample)) {
@@ -462,10 +484,20 @@ CellResult run_wall_point(const CaseSpec& c, const CellOptions& o) {
       block_stats([&](int b) { return acc.block_mean(b, 0) / acc.block_mean(b, 1); }).second;
   r.mu = r.wall_mu;
   r.mu_se = r.wall_mu_se;
-  r.cell_x_m = s.lx;
-  r.cell_z_m = s.lz;
+  r.cell_x_m = m(ks + 3).first;
+  r.cell_z_m = m(ks + 4).first;
   r.cell_y_m = m(2).first;
-  r.phi = solid / (area * r.cell_y_m);
+  r.phi = solid / (r.cell_x_m * r.cell_z_m * r.cell_y_m);
+  r.stress_xx_pa = m(ks).first;
+  r.stress_yy_pa = m(ks + 1).first;
+  r.stress_zz_pa = m(ks + 2).first;
+  r.slip_ratio = r.stress_xx_pa / sw;
+  r.slip_ratio_se =
+      block_stats([&](int b) { return acc.block_mean(b, ks) / acc.block_mean(b, 1); }).second;
+  r.transverse_ratio = r.stress_zz_pa / sw;
+  r.transverse_ratio_se =
+      block_stats([&](int b) { return acc.block_mean(b, ks + 2) / acc.block_mean(b, 1); }).second;
+  r.lateral_strain = lateral_axis >= 0 && l_first > 0 ? std::log(l_last / l_first) : 0.0;
   r.slip_velocity_m_s = m(3).first;
   r.sliding_velocity_m_s = m(4).first;
   // Profile: sum of v_x over all samples / number of particle samples, bin by bin.

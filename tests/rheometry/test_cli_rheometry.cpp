@@ -75,11 +75,45 @@ TEST_CASE("screwflow rheometry rejects bad input with status 2", "[rheometry][cl
   const auto dir = scratch_dir("rheometry_bad");
   for (const std::string bad :
        {" --points 0,0.1", " --points 2", " --replicas 0", " --threads 0", " --pressure -1",
-        " --set dem.particle_friction=-1", " --particles 5"}) {
+        " --set dem.particle_friction=-1", " --particles 5", " --wall-lateral-ratios 0.05",
+        " --wall-lateral-ratios 1,11", " --wall-lateral-direction diagonal",
+        " --wall-stiffness-number 1", " --wall-lateral-rate-cap 0", " --no-bulk --no-wall"}) {
     const CliRun r = run_cli("rheometry " + kCase + " --out " + dir.string() + bad + " --quiet");
     INFO(bad << ": " << r.err);
     CHECK(r.status == 2);
     CHECK_FALSE(std::filesystem::exists(dir / "rheology.toml"));
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("screwflow rheometry --wall-lateral-ratios writes the lateral series",
+          "[rheometry][cli]") {
+  const auto dir = scratch_dir("rheometry_lateral");
+  const CliRun r = run_cli("rheometry " + kCase + " --out " + dir.string() + kQuick +
+                           " --no-bulk --wall-lateral-ratios 1.2,0.8 --wall-lateral-direction "
+                           "transverse --wall-stiffness-number 400");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("transverse K imposed 0.8") != std::string::npos);
+  const std::string toml = slurp((dir / "rheology.toml").string());
+  for (const char* key : {"natural_lateral_ratio = ", "natural_transverse_ratio_se = ",
+                          "transverse_ratio = [0.8, 1.2]", "transverse_slip_limit = [",
+                          "transverse_slip_limit_se = [", "transverse_stiffness_number = 400",
+                          "wall_stiffness_number = 400"})
+    CHECK(toml.find(key) != std::string::npos);
+  CHECK(toml.find("lateral_ratio = [") == std::string::npos);  // no slip-direction series
+  // P = k_n / (kappa d_p), k_n = 1e4 m g / d_p of the case's d_p = 1 mm, rho_p = 2500 kg/m^3.
+  const double p = 1e4 * 2500 * 3.14159265358979 / 6 * 1e-9 * 9.81 / 1e-3 / (400 * 1e-3);
+  const auto at = toml.find("wall_pressure_pa = ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(toml.substr(at + 19, 20)) == Approx(p).epsilon(1e-3));
+  const auto rows = rheometry::parse_csv(slurp((dir / "points.csv").string()), "points.csv");
+  REQUIRE(rows.size() == 3);  // the uncontrolled barrel cell and two held ones, no bulk
+  int held = 0;
+  for (const auto& w : rows) {
+    CHECK(w.kind == "wall");
+    held += w.lateral == rheometry::Lateral::transverse;
+  }
+  CHECK(held == 2);
   std::filesystem::remove_all(dir);
 }

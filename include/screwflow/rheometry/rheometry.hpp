@@ -30,10 +30,26 @@
 // force on the flat wall over its area), the velocity profile in bins of d_p from the wall and the
 // slip velocity (mean x velocity of the particles touching the wall and mean sliding velocity of
 // their contact points).
+//
+// Lateral stress (CellOptions::lateral): the wall cell's stress is the virial over Lx Lz h (h the
+// force-weighted height of the top's particles that touch mobile ones; the flat wall's contacts
+// counted with the branch from the contact point to the centre; then sigma_yy = the wall normal
+// stress in a steady state by the virial theorem of the mobile particles), the kinetic part about
+// the mean velocity of each layer. Uncontrolled (Lateral::none) the periods Lx, Lz keep the
+// grown packing's and sigma_xx, sigma_zz are what the shear leaves (reported as K, K_perp). With
+// Lateral::slip (transverse) a second overdamped barostat scales x (z) of every particle, the
+// frozen top included, and the period, so that the mean sigma_xx (sigma_zz) is lateral_ratio P:
+//   d ln L / dt = (sigma_aa - K P) d_p / (S k_n dt),  |d ln L / dt| <= c V / H,
+// c = CellOptions::lateral_rate_cap (default kLateralRateCap).
+// The cap bounds a bulk that cannot carry K P (Rankine: a cohesionless bulk of friction angle phi
+// carries sigma_xx / sigma_yy only within [(1 - sin phi) / (1 + sin phi), (1 + sin phi) /
+// (1 - sin phi)]): it then yields and flows at the capped rate, the measured K is what it carries
+// there, and CellResult::lateral_strain says how far the period moved over the average.
 
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "screwflow/case/case.hpp"
@@ -43,6 +59,16 @@ namespace screwflow::rheometry {
 
 inline constexpr double kBarostatSteps = 5.0;
 inline constexpr double kStartSolidFraction = 0.60;
+// Largest lateral strain rate of the wall cell's lateral barostat, in units of V / H.
+inline constexpr double kLateralRateCap = 0.05;
+
+// The wall cell's lateral stress: uncontrolled, or sigma_xx (slip direction) or sigma_zz
+// (transverse) held at CellOptions::lateral_ratio times the imposed normal stress.
+enum class Lateral { none, slip, transverse };
+const char* to_string(Lateral l);
+// "none", "slip" or "transverse"; anything else is InputError(source, key, text, rule).
+Lateral lateral_from_string(const std::string& text, const std::string& source,
+                            const std::string& key);
 
 // The DEM's run status: completed; interrupted (stop requested: the point is not measured); failed
 // (blew up: overlap above 20 % of a diameter, NaN, or the cell collapsed; see the message).
@@ -57,9 +83,12 @@ struct CellOptions {
   double average_strain = 2.0;    // averaged
   double aspect_y = 1.0;          // Ly / Lx at the start (Lz = Lx)
   std::uint64_t seed = 1;
-  int slabs = 0;                         // > 0: stress and velocity in this many slabs across y
-  double wall_friction = 0;              // wall cell: particle-wall Coulomb coefficient
-  std::function<bool()> stop_requested;  // polled about every 1000 steps
+  int slabs = 0;                    // > 0: stress and velocity in this many slabs across y
+  double wall_friction = 0;         // wall cell: particle-wall Coulomb coefficient
+  Lateral lateral = Lateral::none;  // wall cell: lateral stress control
+  double lateral_ratio = 1.0;       // imposed K = sigma_aa / P, in [0.1, 10]
+  double lateral_rate_cap = kLateralRateCap;  // in units of V / H, in (0, 1]
+  std::function<bool()> stop_requested;       // polled about every 1000 steps
   std::function<void(double strain_done, double strain_total)> progress;  // about every 2 s
 };
 
@@ -97,6 +126,13 @@ struct CellResult {
   double top_velocity_m_s = 0;         // V
   double bulk_shear_rate_s = 0;        // slope of u_x(y) over the middle half of the height
   std::vector<double> profile_y_d, profile_u_m_s;  // u_x in bins of d_p from the wall
+  // Wall cell: the mean stress of the cell (see Lateral above), the lateral ratios to the wall
+  // normal stress with their block errors, and ln(L_end / L_start) of the controlled period over
+  // the average (0 when uncontrolled); cell_x_m, cell_z_m are then the mean periods.
+  double stress_xx_pa = 0, stress_yy_pa = 0, stress_zz_pa = 0;
+  double slip_ratio = 0, slip_ratio_se = 0;              // K = sigma_xx / wall normal stress
+  double transverse_ratio = 0, transverse_ratio_se = 0;  // K_perp = sigma_zz / wall normal
+  double lateral_strain = 0;
 };
 
 // One simple-shear point (Lees-Edwards). Throws InputError for a bad case or option.
@@ -132,6 +168,8 @@ struct Row {
   double target_inertial_number = 0;
   int replica = 0;
   std::uint64_t seed = 0;
+  Lateral lateral = Lateral::none;  // wall: the lateral control and its imposed K
+  double lateral_target = 0;
   CellResult r;
 };
 // The seed of a replica: a different random packing for every (kind, point, replica).
@@ -139,7 +177,8 @@ std::uint64_t replica_seed(std::uint64_t case_seed, const std::string& kind, dou
                            int replica);
 std::string csv_header();
 std::string csv_row(const Row& row);
-// Reads points.csv back (for --resume). Throws InputError naming path, line and column.
+// Reads points.csv back (for --resume; also the files written before the lateral columns were
+// added). Throws InputError naming path, line and column.
 std::vector<Row> parse_csv(const std::string& text, const std::string& path);
 
 // The replicas of one point: means, and standard errors: the larger of the replica scatter
@@ -152,13 +191,34 @@ struct PointSummary {
   double slip_velocity_m_s = 0, sliding_velocity_m_s = 0, bulk_shear_rate_s = 0,
          top_velocity_m_s = 0;
   std::vector<double> profile_y_d, profile_u_m_s;  // first replica's
+  Lateral lateral = Lateral::none;
+  double lateral_target = 0;
+  double slip_ratio = 0, slip_ratio_se = 0, transverse_ratio = 0, transverse_ratio_se = 0;
+  double lateral_strain = 0;
 };
+// One imposed lateral ratio on one wall: its points (one per wall inertial number) and their
+// inverse-variance means.
+struct LateralSummary {
+  Lateral lateral = Lateral::slip;
+  double target = 0;
+  std::vector<PointSummary> points;
+  double slip_limit = 0, slip_limit_se = 0;
+  double slip_ratio = 0, slip_ratio_se = 0, transverse_ratio = 0, transverse_ratio_se = 0;
+  double speed_ratio = 0;     // mean over the points of wall-layer speed / V
+  double lateral_strain = 0;  // largest |ln(L_end / L_start)| over the points' replicas' means
+};
+// Inverse-variance mean (weights 1 / se^2) and its standard error; unweighted when an se is 0.
+std::pair<double, double> weighted_mean(const std::vector<std::pair<double, double>>& values);
 struct WallSummary {
   std::string surface;
   double friction = 0;
   bool simulated = false;  // false: frictionless wall, slip limit 0 exactly
   std::vector<PointSummary> points;
   double slip_limit = 0, slip_limit_se = 0;  // replica-weighted mean of wall_mu over its points
+  // The uncontrolled cells' K and K_perp (inverse-variance means over the points).
+  double natural_slip_ratio = 0, natural_slip_ratio_se = 0;
+  double natural_transverse_ratio = 0, natural_transverse_ratio_se = 0;
+  std::vector<LateralSummary> lateral;  // the imposed ratios, ascending
 };
 struct Summary {
   std::vector<PointSummary> bulk;
@@ -170,7 +230,9 @@ PointSummary summarize_point(const std::vector<const Row*>& replicas);
 
 struct Protocol {
   double pressure_pa = 0;
-  double stiffness_number = 0;  // k_n / (P d_p)
+  double stiffness_number = 0;                             // k_n / (P d_p)
+  double wall_pressure_pa = 0, wall_stiffness_number = 0;  // of the wall cells
+  double wall_lateral_rate_cap = kLateralRateCap;          // V / H
   int particles = 0, wall_particles = 0, replicas = 0;
   double transient_strain = 0, average_strain = 0;
 };
