@@ -298,6 +298,28 @@ std::optional<PhiValue> scan_feasible(FixedPhiQp& q, double phi_ub) {
   return std::nullopt;
 }
 
+// Every grid point that is a local minimum refined (an unevaluated phi_UB counts as infeasible,
+// V = +inf); the lowest of them.
+std::optional<PhiValue> lowest_local_minimum(FixedPhiQp& q, const std::vector<PhiValue>& grid) {
+  std::optional<PhiValue> best;
+  const int n = static_cast<int>(grid.size());
+  for (int i = 0; i < n; ++i) {
+    const PhiValue& v = grid[i];
+    if (!v.feasible) continue;
+    if ((i > 0 && grid[i - 1].value < v.value) || (i + 1 < n && grid[i + 1].value < v.value))
+      continue;
+    PhiValue m;
+    if (v.slope < 0)
+      m = i + 1 < n ? refine(q, v, grid[i + 1]) : v;
+    else if (v.slope > 0)
+      m = i > 0 ? refine(q, grid[i - 1], v) : v;
+    else
+      m = v;
+    if (!best || m.value < best->value) best = std::move(m);
+  }
+  return best;
+}
+
 std::string qp_summary(const FixedPhiQp& q) {
   return fmt::format("QP (Goldfarb-Idnani): {} fixed-phi_b solves, {} active-set iterations",
                      q.solves(), q.iterations());
@@ -315,10 +337,9 @@ void solve_least_squares_qp(const CaseSpec& c, SolveResult& r) {
   const std::string what =
       fmt::format("least squares to a {} prior, N = {}",
                   c.model.prior_path.empty() ? "uniform" : "measured", c.model.nodes);
-  // The grid without its last point phi_UB, which is evaluated only when the minimum may lie
-  // beyond the last interior point: the closed-form bound is attained by a push concentrated at
-  // one radius, which nodal pressures cannot represent, so phi_UB is nearly always infeasible, and
-  // proving that costs the QP as many iterations as the rest of the grid.
+  // The grid without its last point phi_UB: the closed-form bound is attained by a push
+  // concentrated at one radius, which nodal pressures cannot represent, so phi_UB is nearly always
+  // infeasible, and proving that costs the QP as many iterations as the rest of the grid.
   std::vector<PhiValue> grid = scan(q, 0.0, phi_ub * (kGrid - 2) / (kGrid - 1), kGrid - 1);
   bool last_known = false;  // grid.back() is phi_UB
   int feasible = 0;
@@ -343,27 +364,21 @@ void solve_least_squares_qp(const CaseSpec& c, SolveResult& r) {
     grid.back() = hi;
     last_known = true;
   }
-  if (!last_known && grid.back().feasible && grid.back().slope < 0) {
-    grid.push_back(q.at(phi_ub));
-    last_known = true;
-  }
-  // Refine every grid point that is a local minimum; keep the lowest. An unevaluated phi_UB
-  // counts as infeasible (V = +inf).
+  // Where V still falls at the last interior point, phi_UB closes the grid, presumed infeasible
+  // (V = +inf) until the refinement towards it reaches it: then it is solved, and where it is
+  // feasible after all the grid is refined again with its value.
   std::optional<PhiValue> best;
-  const int n = static_cast<int>(grid.size());
-  for (int i = 0; i < n; ++i) {
-    const PhiValue& v = grid[i];
-    if (!v.feasible) continue;
-    if ((i > 0 && grid[i - 1].value < v.value) || (i + 1 < n && grid[i + 1].value < v.value))
-      continue;
-    PhiValue m;
-    if (v.slope < 0)
-      m = i + 1 < n ? refine(q, v, grid[i + 1]) : v;
-    else if (v.slope > 0)
-      m = i > 0 ? refine(q, grid[i - 1], v) : v;
-    else
-      m = v;
-    if (!best || m.value < best->value) best = std::move(m);
+  if (!last_known && grid.back().feasible && grid.back().slope < 0) {
+    PhiValue presumed;
+    presumed.phi = phi_ub;
+    grid.push_back(presumed);
+    best = lowest_local_minimum(q, grid);
+    if (best && best->phi >= phi_ub - kPhiTol) {
+      grid.back() = q.at(phi_ub);
+      if (grid.back().feasible) best = lowest_local_minimum(q, grid);
+    }
+  } else {
+    best = lowest_local_minimum(q, grid);
   }
   r.solver.iterations = q.iterations();
   r.solver.message = qp_summary(q);
