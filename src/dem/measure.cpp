@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "helix_area.hpp"
 
@@ -46,8 +48,45 @@ enum MapField : int {
   kMapMvt2,
   kMapMvz2,
   kMapVir,  // contact virial trace
+  // The symmetric contact virial in the local cylindrical basis of each particle's centre,
+  // sum 0.5 (l_a f_b + l_b f_a) (N m, compression > 0), and the mixed velocity products.
+  kMapVirRR,
+  kMapVirTT,
+  kMapVirZZ,
+  kMapVirRT,
+  kMapVirRZ,
+  kMapVirTZ,
+  kMapMvrvt,
+  kMapMvrvz,
+  kMapMvtvz,
   kMapCount
 };
+
+// The local cylindrical basis at a point (x, y): e_r = (c, s, 0), e_theta = (-s, c, 0), e_z.
+struct CylBasis {
+  double c = 1, s = 0;
+  explicit CylBasis(const double x[3]) {
+    const double r = std::hypot(x[0], x[1]);
+    if (r > 0) {
+      c = x[0] / r;
+      s = x[1] / r;
+    }
+  }
+  double radial(const double a[3]) const { return a[0] * c + a[1] * s; }
+  double azimuthal(const double a[3]) const { return -a[0] * s + a[1] * c; }
+};
+
+// Adds w sym(l (x) f) = w 0.5 (l_a f_b + l_b f_a) in the basis b to the map accumulators q.
+void add_virial(double* q, const CylBasis& b, const double l[3], const double f[3], double w) {
+  const double lr = b.radial(l), lt = b.azimuthal(l), lz = l[2];
+  const double fr = b.radial(f), ft = b.azimuthal(f), fz = f[2];
+  q[kMapVirRR] += w * lr * fr;
+  q[kMapVirTT] += w * lt * ft;
+  q[kMapVirZZ] += w * lz * fz;
+  q[kMapVirRT] += w * 0.5 * (lr * ft + lt * fr);
+  q[kMapVirRZ] += w * 0.5 * (lr * fz + lz * fr);
+  q[kMapVirTZ] += w * 0.5 * (lt * fz + lz * ft);
+}
 
 double wrap(double v, double period) {
   double w = std::fmod(v, period);
@@ -65,6 +104,18 @@ double stderr_of(const std::vector<double>& values) {
   double ss = 0;
   for (double v : values) ss += (v - mean) * (v - mean);
   return std::sqrt(ss / (n * (n - 1.0)));
+}
+
+// The stress tensor of a map bin, value and standard error, in the order rr, tt, zz, rt, rz, tz
+// (the order of the accumulators kMapVirRR ... kMapVirTZ and of the columns of fields.csv).
+using MapMember = double MapBin::*;
+std::array<std::pair<MapMember, MapMember>, 6> stress_columns() {
+  return {{{&MapBin::sigma_rr_pa, &MapBin::sigma_rr_se_pa},
+           {&MapBin::sigma_tt_pa, &MapBin::sigma_tt_se_pa},
+           {&MapBin::sigma_zz_pa, &MapBin::sigma_zz_se_pa},
+           {&MapBin::sigma_rt_pa, &MapBin::sigma_rt_se_pa},
+           {&MapBin::sigma_rz_pa, &MapBin::sigma_rz_se_pa},
+           {&MapBin::sigma_tz_pa, &MapBin::sigma_tz_se_pa}}};
 }
 
 }  // namespace
@@ -165,7 +216,8 @@ void Measurement::begin_sample(double screw_angle_rad, int block) {
 }
 
 void Measurement::add_particle(const double x[3], const double v[3], double radius_m,
-                               double mass_kg, double virial_trace, double virial_theta_theta) {
+                               double mass_kg, double virial_trace, double virial_theta_theta,
+                               const double* virial) {
   const double r = std::hypot(x[0], x[1]);
   const double cr = r > 0 ? x[0] / r : 1.0, sr = r > 0 ? x[1] / r : 0.0;
   const double vr = v[0] * cr + v[1] * sr;
@@ -196,6 +248,20 @@ void Measurement::add_particle(const double x[3], const double v[3], double radi
   q[kMapMvt2] += mass_kg * vt * vt;
   q[kMapMvz2] += mass_kg * v[2] * v[2];
   q[kMapVir] += virial_trace;
+  q[kMapMvrvt] += mass_kg * vr * vt;
+  q[kMapMvrvz] += mass_kg * vr * v[2];
+  q[kMapMvtvz] += mass_kg * vt * v[2];
+  if (virial) {
+    // Cartesian (xx, yy, zz, xy, xz, yz) into the basis: S_ab = e_a . S . e_b.
+    const double xx = virial[0], yy = virial[1], zz = virial[2], xy = virial[3], xz = virial[4],
+                 yz = virial[5];
+    q[kMapVirRR] += xx * cr * cr + yy * sr * sr + 2.0 * xy * cr * sr;
+    q[kMapVirTT] += xx * sr * sr + yy * cr * cr - 2.0 * xy * cr * sr;
+    q[kMapVirZZ] += zz;
+    q[kMapVirRT] += (yy - xx) * cr * sr + xy * (cr * cr - sr * sr);
+    q[kMapVirRZ] += xz * cr + yz * sr;
+    q[kMapVirTZ] += -xz * sr + yz * cr;
+  }
   sample_mass_ += mass_kg;
   sample_mass_vz_ += mass_kg * v[2];
   sample_volume_ += vol;
@@ -215,7 +281,9 @@ void Measurement::add_pair_contact(const double xi[3], const double xj[3], const
                 kFieldCount];
     f[kVirTrace] += 0.5 * trace;
     f[kVirTT] += 0.5 * tt;
-    map_cell(map_bin(r, x[0], x[1], x[2]))[kMapVir] += 0.5 * trace;
+    double* q = map_cell(map_bin(r, x[0], x[1], x[2]));
+    q[kMapVir] += 0.5 * trace;
+    add_virial(q, CylBasis(x), d, f_on_i, 0.5);
   }
 }
 
@@ -246,7 +314,10 @@ void Measurement::add_wall_contact(Surface s, const double x[3], const double xc
                 kFieldCount];
     fb[kVirTrace] += len * fn;
     fb[kVirTT] += tt;
-    map_cell(map_bin(r, x[0], x[1], x[2]))[kMapVir] += len * fn;
+    double* q = map_cell(map_bin(r, x[0], x[1], x[2]));
+    q[kMapVir] += len * fn;
+    const double l[3] = {len * n[0], len * n[1], len * n[2]};  // x - xc
+    add_virial(q, CylBasis(x), l, f, 1.0);
   }
   double coordinate;
   if (s == Surface::barrel || s == Surface::shaft) {
@@ -315,6 +386,7 @@ void Measurement::map_result(MeasuredFields& out) const {
   }
   struct Derived {
     double phi = 0, vr = 0, vt = 0, vz = 0, om = 0, pressure = 0;
+    std::array<double, 6> sigma{};  // rr, tt, zz, rt, rz, tz
     bool mass = false;
   };
   // Fields of a bin from its sums q over n samples, bin volume V.
@@ -323,6 +395,8 @@ void Measurement::map_result(MeasuredFields& out) const {
     if (!(n > 0) || !(V > 0)) return d;
     d.phi = q[kMapVolume] / (V * n);
     double kin = 0;
+    // Kinetic stress sum m v'_a v'_b about the bin's mean velocity (rr, tt, zz, rt, rz, tz).
+    std::array<double, 6> k{};
     const double m = q[kMapMass];
     if (m > 0) {
       d.mass = true;
@@ -332,8 +406,13 @@ void Measurement::map_result(MeasuredFields& out) const {
       d.om = q[kMapMomega] / m;
       kin = (q[kMapMvr2] - q[kMapMvr] * d.vr) + (q[kMapMvt2] - q[kMapMvt] * d.vt) +
             (q[kMapMvz2] - q[kMapMvz] * d.vz);
+      k = {q[kMapMvr2] - q[kMapMvr] * d.vr,  q[kMapMvt2] - q[kMapMvt] * d.vt,
+           q[kMapMvz2] - q[kMapMvz] * d.vz,  q[kMapMvrvt] - q[kMapMvr] * d.vt,
+           q[kMapMvrvz] - q[kMapMvr] * d.vz, q[kMapMvtvz] - q[kMapMvt] * d.vz};
     }
     d.pressure = (q[kMapVir] + kin) / (3.0 * V * n);
+    const int vir[6] = {kMapVirRR, kMapVirTT, kMapVirZZ, kMapVirRT, kMapVirRZ, kMapVirTZ};
+    for (int c = 0; c < 6; ++c) d.sigma[c] = (q[vir[c]] + k[c]) / (V * n);
     return d;
   };
   MapFluxes& fx = out.map_fluxes;
@@ -355,6 +434,7 @@ void Measurement::map_result(MeasuredFields& out) const {
       }
       std::fill(q.begin(), q.end(), 0.0);
       std::vector<double> phi_b, vr_b, vt_b, vz_b, om_b, p_b;
+      std::array<std::vector<double>, 6> sigma_b;
       for (int b = 0; b < nb; ++b) {
         const double* c = &map_[(static_cast<std::size_t>(b) * map_bins_ + bin) * kMapCount];
         for (int k = 0; k < kMapCount; ++k) q[k] += c[k];
@@ -362,6 +442,7 @@ void Measurement::map_result(MeasuredFields& out) const {
         const Derived d = derive(c, block_n[b], m.volume_m3);
         phi_b.push_back(d.phi);
         p_b.push_back(d.pressure);
+        for (int j = 0; j < 6; ++j) sigma_b[j].push_back(d.sigma[j]);
         if (d.mass) {
           vr_b.push_back(d.vr);
           vt_b.push_back(d.vt);
@@ -385,6 +466,11 @@ void Measurement::map_result(MeasuredFields& out) const {
       m.v_z_se_m_s = stderr_of(vz_b);
       m.angular_velocity_se_rad_s = stderr_of(om_b);
       m.pressure_se_pa = stderr_of(p_b);
+      const auto cols = stress_columns();
+      for (int c = 0; c < 6; ++c) {
+        m.*cols[c].first = d.sigma[c];
+        m.*cols[c].second = stderr_of(sigma_b[c]);
+      }
       if (n_total > 0) {
         fx.axial_kg_s += q[kMapMvz] / (n_total * p);
         fx.channel_kg_s += (q[kMapMomega] - omega * q[kMapMass]) / (n_total * 2.0 * kPi);
@@ -454,36 +540,50 @@ std::string fields_csv(const MeasuredFields& f) {
 }
 
 namespace {
-// The columns of fields.csv, in order.
-std::array<double MapBin::*, 16> map_columns() {
-  return {&MapBin::r_m,
-          &MapBin::zeta_m,
-          &MapBin::volume_m3,
-          &MapBin::mass_kg,
-          &MapBin::solid_fraction,
-          &MapBin::solid_fraction_se,
-          &MapBin::v_r_m_s,
-          &MapBin::v_r_se_m_s,
-          &MapBin::v_theta_m_s,
-          &MapBin::v_theta_se_m_s,
-          &MapBin::v_z_m_s,
-          &MapBin::v_z_se_m_s,
-          &MapBin::angular_velocity_rad_s,
-          &MapBin::angular_velocity_se_rad_s,
-          &MapBin::pressure_pa,
-          &MapBin::pressure_se_pa};
+// The columns of fields.csv, in order: the 16 of the first version, then the stress tensor.
+constexpr std::size_t kLegacyColumns = 16;
+std::vector<MapMember> map_columns() {
+  std::vector<MapMember> c{&MapBin::r_m,
+                           &MapBin::zeta_m,
+                           &MapBin::volume_m3,
+                           &MapBin::mass_kg,
+                           &MapBin::solid_fraction,
+                           &MapBin::solid_fraction_se,
+                           &MapBin::v_r_m_s,
+                           &MapBin::v_r_se_m_s,
+                           &MapBin::v_theta_m_s,
+                           &MapBin::v_theta_se_m_s,
+                           &MapBin::v_z_m_s,
+                           &MapBin::v_z_se_m_s,
+                           &MapBin::angular_velocity_rad_s,
+                           &MapBin::angular_velocity_se_rad_s,
+                           &MapBin::pressure_pa,
+                           &MapBin::pressure_se_pa};
+  for (const auto& [value, se] : stress_columns()) {
+    c.push_back(value);
+    c.push_back(se);
+  }
+  return c;
 }
-constexpr const char* kFieldsHeader =
+constexpr const char* kLegacyFieldsHeader =
     "r_m,zeta_m,volume_m3,mass_kg,solid_fraction,solid_fraction_se,v_r_m_s,v_r_se_m_s,"
     "v_theta_m_s,v_theta_se_m_s,v_z_m_s,v_z_se_m_s,angular_velocity_rad_s,"
     "angular_velocity_se_rad_s,pressure_pa,pressure_se_pa";
+constexpr const char* kStressHeader =
+    ",sigma_rr_pa,sigma_rr_se_pa,sigma_tt_pa,sigma_tt_se_pa,sigma_zz_pa,sigma_zz_se_pa,"
+    "sigma_rt_pa,sigma_rt_se_pa,sigma_rz_pa,sigma_rz_se_pa,sigma_tz_pa,sigma_tz_se_pa";
+const std::string& fields_header() {
+  static const std::string h = std::string(kLegacyFieldsHeader) + kStressHeader;
+  return h;
+}
 }  // namespace
 
 std::vector<MapBin> parse_fields_csv(const std::string& text, const std::string& path) {
   std::vector<MapBin> out;
   std::size_t pos = 0;
   int line_no = 0;
-  const auto cols = map_columns();
+  std::vector<MapMember> cols = map_columns();
+  bool legacy = false;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
@@ -491,22 +591,31 @@ std::vector<MapBin> parse_fields_csv(const std::string& text, const std::string&
     pos = end + 1;
     ++line_no;
     if (line_no == 1) {
-      if (line != kFieldsHeader)
+      // A file of the first version has no stress tensor: its members are NaN (unknown).
+      legacy = line == kLegacyFieldsHeader;
+      if (legacy)
+        cols.resize(kLegacyColumns);
+      else if (line != fields_header())
         throw std::runtime_error(path + ": line 1: not the header of fields.csv");
       continue;
     }
     if (line.empty()) continue;
     MapBin m;
+    if (legacy)
+      for (const auto& [value, se] : stress_columns())
+        m.*value = m.*se = std::numeric_limits<double>::quiet_NaN();
     std::size_t a = 0;
     for (std::size_t k = 0; k < cols.size(); ++k) {
       const std::size_t b = k + 1 < cols.size() ? line.find(',', a) : line.size();
       if (b == std::string::npos)
         throw std::runtime_error(path + ": line " + std::to_string(line_no) + ": " +
-                                 std::to_string(k + 1) + " columns instead of 16");
+                                 std::to_string(k + 1) + " columns instead of " +
+                                 std::to_string(cols.size()));
       const std::string cell = line.substr(a, b - a);
       char* e = nullptr;
       const double v = std::strtod(cell.c_str(), &e);
-      if (cell.empty() || e != cell.c_str() + cell.size() || !std::isfinite(v))
+      const bool unknown = k >= kLegacyColumns && cell == "nan";
+      if (cell.empty() || e != cell.c_str() + cell.size() || (!std::isfinite(v) && !unknown))
         throw std::runtime_error(path + ": line " + std::to_string(line_no) + ", column " +
                                  std::to_string(k + 1) + ": '" + cell + "' is not a number");
       m.*cols[k] = v;
@@ -526,14 +635,22 @@ std::vector<MapBin> combine_replica_maps(const std::vector<std::vector<MapBin>>&
     if (r.size() != bins)
       throw std::invalid_argument("combine_replica_maps: the replicas have different bin counts");
   std::vector<MapBin> out(bins);
-  using V = double MapBin::*;
-  const std::array<std::pair<V, V>, 6> fields{
-      {{&MapBin::solid_fraction, &MapBin::solid_fraction_se},
-       {&MapBin::v_r_m_s, &MapBin::v_r_se_m_s},
-       {&MapBin::v_theta_m_s, &MapBin::v_theta_se_m_s},
-       {&MapBin::v_z_m_s, &MapBin::v_z_se_m_s},
-       {&MapBin::angular_velocity_rad_s, &MapBin::angular_velocity_se_rad_s},
-       {&MapBin::pressure_pa, &MapBin::pressure_se_pa}}};
+  std::vector<std::pair<MapMember, MapMember>> fields{
+      {&MapBin::solid_fraction, &MapBin::solid_fraction_se},
+      {&MapBin::v_r_m_s, &MapBin::v_r_se_m_s},
+      {&MapBin::v_theta_m_s, &MapBin::v_theta_se_m_s},
+      {&MapBin::v_z_m_s, &MapBin::v_z_se_m_s},
+      {&MapBin::angular_velocity_rad_s, &MapBin::angular_velocity_se_rad_s},
+      {&MapBin::pressure_pa, &MapBin::pressure_se_pa}};
+  for (const auto& c : stress_columns()) fields.push_back(c);
+  // Replicas read from files of the first version have no stress tensor (NaN): all or none.
+  std::size_t without_stress = 0;
+  for (const auto& r : replicas)
+    if (!r.empty() && std::isnan(r[0].sigma_rr_pa)) ++without_stress;
+  if (without_stress != 0 && without_stress != n)
+    throw std::invalid_argument(
+        "combine_replica_maps: only some replicas have the stress tensor (fields.csv of two "
+        "versions)");
   for (std::size_t i = 0; i < bins; ++i) {
     MapBin& m = out[i];
     const MapBin& first = replicas[0][i];
@@ -566,13 +683,16 @@ std::vector<MapBin> combine_replica_maps(const std::vector<std::vector<MapBin>>&
 }
 
 std::string fields_csv(const std::vector<MapBin>& map) {
-  std::string out = std::string(kFieldsHeader) + "\n";
+  std::string out = fields_header() + "\n";
   char buf[64];
   const auto cols = map_columns();
   for (const MapBin& m : map)
     for (std::size_t k = 0; k < cols.size(); ++k) {
       const double v = m.*cols[k];
-      std::snprintf(buf, sizeof buf, "%.17g", std::isfinite(v) ? v : 0.0);
+      if (k >= kLegacyColumns && std::isnan(v))
+        std::snprintf(buf, sizeof buf, "nan");  // no stress tensor (maps of the first version)
+      else
+        std::snprintf(buf, sizeof buf, "%.17g", std::isfinite(v) ? v : 0.0);
       out += buf;
       out += k + 1 < cols.size() ? "," : "\n";
     }

@@ -304,7 +304,8 @@ void add_dump_particle(const CaseSpec& c, double theta_s, const Row& q, dem::Mea
   const double tr = -(q.s[0] + q.s[1] + q.s[2]);
   const double tt =
       -(q.s[0] * et[0] * et[0] + q.s[1] * et[1] * et[1] + 2.0 * q.s[3] * et[0] * et[1]);
-  meas.add_particle(q.x, q.v, q.radius, mass, tr, tt);
+  const double vir[6] = {-q.s[0], -q.s[1], -q.s[2], -q.s[3], -q.s[4], -q.s[5]};  // xx ... yz
+  meas.add_particle(q.x, q.v, q.radius, mass, tr, tt, vir);
   // The particle centre's velocity relative to the wall at xc (see add_wall_contact).
   auto rel_v_at = [&](const double xc[3], bool screw) {
     std::array<double, 3> s{q.v[0], q.v[1], q.v[2]};

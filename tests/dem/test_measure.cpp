@@ -287,6 +287,20 @@ TEST_CASE("The (r, zeta) maps of a run carry the throughput and reduce to the ra
     CHECK(a.v_z_m_s == Approx(b.v_z_m_s).epsilon(1e-9).margin(1e-12));
     CHECK(a.pressure_pa == Approx(b.pressure_pa).epsilon(1e-9));
   }
+  // The stress tensor's trace / 3 is the pressure in every bin (two separate sums of the same
+  // virial and kinetic terms: the tensor's projected on each particle's basis, the pressure's
+  // scalar), and its block errors are those of a measured field (nonzero where particles are).
+  double p_se = 0, rr_se = 0;
+  for (const MapBin& q : f.map) {
+    const double scale =
+        std::abs(q.sigma_rr_pa) + std::abs(q.sigma_tt_pa) + std::abs(q.sigma_zz_pa) + 1e-300;
+    CHECK((q.sigma_rr_pa + q.sigma_tt_pa + q.sigma_zz_pa) / 3.0 ==
+          Approx(q.pressure_pa).epsilon(1e-12).margin(1e-12 * scale));
+    p_se += q.pressure_se_pa;
+    rr_se += q.sigma_rr_se_pa;
+  }
+  CHECK(p_se > 0);
+  CHECK(rr_se > 0);
 }
 
 TEST_CASE("Replica maps combine into means with the standard error of the replica scatter",

@@ -108,6 +108,19 @@ struct MapBin {
   // about the bin's own mean velocity (so the volume mean over zeta is the radial profile's pressure
   // less a third of the mean-flow energy density between the zeta bins; see reduce_map_to_profile).
   double pressure_pa = 0, pressure_se_pa = 0;
+  // The stress tensor sigma = (1/V) [sum_c sym(l_c (x) f_c) + sum_i m_i v'_i (x) v'_i] (Pa,
+  // compression > 0) in the local cylindrical basis (r, theta, z) of each particle's centre: the
+  // contact part as the pressure's (a pair contact's branch vector l = x_i - x_j and force on i,
+  // half to each particle's bin in that particle's basis; a wall contact's l = x - x_c and force
+  // on the particle, to the particle's bin), symmetrised (sym(a (x) b) = (a b^T + b a^T) / 2), and
+  // the kinetic part about the bin's mean velocity. tr(sigma) / 3 = pressure_pa. NaN (written as
+  // "nan") for maps of the first fields.csv version, which had no tensor.
+  double sigma_rr_pa = 0, sigma_rr_se_pa = 0;
+  double sigma_tt_pa = 0, sigma_tt_se_pa = 0;  // theta-theta
+  double sigma_zz_pa = 0, sigma_zz_se_pa = 0;
+  double sigma_rt_pa = 0, sigma_rt_se_pa = 0;
+  double sigma_rz_pa = 0, sigma_rz_se_pa = 0;
+  double sigma_tz_pa = 0, sigma_tz_se_pa = 0;
 };
 
 // Mass balances of the maps in the screw frame, exact for particles whose centres stay between the
@@ -169,10 +182,12 @@ std::vector<RadialBin> reduce_map_to_profile(const MeasuredFields& f);
 // The maps as the text of fields.csv (one row per bin, zeta fastest; 17 significant digits):
 //   r_m,zeta_m,volume_m3,mass_kg,solid_fraction,solid_fraction_se,v_r_m_s,v_r_se_m_s,v_theta_m_s,
 //   v_theta_se_m_s,v_z_m_s,v_z_se_m_s,angular_velocity_rad_s,angular_velocity_se_rad_s,pressure_pa,
-//   pressure_se_pa
+//   pressure_se_pa,sigma_rr_pa,sigma_rr_se_pa,sigma_tt_pa,sigma_tt_se_pa,sigma_zz_pa,
+//   sigma_zz_se_pa,sigma_rt_pa,sigma_rt_se_pa,sigma_rz_pa,sigma_rz_se_pa,sigma_tz_pa,sigma_tz_se_pa
 std::string fields_csv(const MeasuredFields& f);
 std::string fields_csv(const std::vector<MapBin>& map);
-// Reads the text of a fields.csv back. Throws std::runtime_error naming path, line and problem.
+// Reads the text of a fields.csv back (also the first version's 16 columns, whose stress tensor
+// is then NaN). Throws std::runtime_error naming path, line and problem.
 std::vector<MapBin> parse_fields_csv(const std::string& text, const std::string& path);
 
 // Replicas: runs of one case from different random packings (dem.seed = 1, 2, ...; the campaign's
@@ -180,7 +195,8 @@ std::vector<MapBin> parse_fields_csv(const std::string& text, const std::string&
 // the n replicas of every value, and as its *_se the standard error of that mean from the replica
 // scatter, sd / sqrt(n) (sample variance with n - 1): the replicas are independent, so this error
 // includes the packing-to-packing scatter that one run's block errors miss. r_m, zeta_m and
-// volume_m3 must agree between the replicas (std::invalid_argument otherwise, or for n < 2).
+// volume_m3 must agree between the replicas (std::invalid_argument otherwise, or for n < 2), and
+// either all or none of them have the stress tensor (none: the combined tensor is NaN).
 std::vector<MapBin> combine_replica_maps(const std::vector<std::vector<MapBin>>& replicas);
 
 class Measurement {
@@ -198,9 +214,12 @@ class Measurement {
   // A particle: centre x (m, lab frame; z is wrapped into [0, p)), velocity v (m/s), radius and
   // mass. virial_trace and virial_theta_theta are optional per-particle contact virials sum_c (x_i
   // - x_c).f_c and its theta-theta part (N m, compression > 0), for producers that compute them in
-  // their force loop instead of calling add_pair_contact().
+  // their force loop instead of calling add_pair_contact(); virial, when not null, is the same
+  // per-particle virial as a symmetric Cartesian tensor (xx, yy, zz, xy, xz, yz; N m, compression
+  // > 0) for the maps' stress tensor (without it the tensor has only the contacts added here).
   void add_particle(const double x[3], const double v[3], double radius_m, double mass_kg,
-                    double virial_trace = 0.0, double virial_theta_theta = 0.0);
+                    double virial_trace = 0.0, double virial_theta_theta = 0.0,
+                    const double* virial = nullptr);
 
   // A particle-particle contact: centres xi and xj (z within p/2 of each other after the periodic
   // image is taken here), and the contact force on i from j (N). Each particle's bin gets half.
@@ -251,7 +270,7 @@ class Measurement {
     return &map_[(static_cast<std::size_t>(current_block_) * map_bins_ + bin) * kMapFieldCount];
   }
   int map_bins_ = 0;
-  static constexpr int kMapFieldCount = 10;
+  static constexpr int kMapFieldCount = 19;
   double volume_sum_ = 0;                  // sum over samples of particle volume
   std::vector<double> wall_lo_, wall_hi_;  // per surface
   std::vector<int> wall_offset_;           // per surface: first bin index
