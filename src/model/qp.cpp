@@ -83,10 +83,13 @@ double dot_row(const double* a, const std::vector<double>& x) {
 class Kkt {
  public:
   // same_matrix: p has the Hessian and rows of the last problem (only b changed), so the
-  // factorisation of the working set it left stays valid.
-  void reset(const QpProblem& p, bool same_matrix) {
-    if (!same_matrix || !p_ || p_->n != p.n || p_->rows != p.rows) valid_ = false;
+  // factorisation of the working set it left stays valid, and so do the sizes and cuts. Returns
+  // whether they were kept.
+  bool reset(const QpProblem& p, bool same_matrix) {
+    const bool same = same_matrix && p_ && p_->n == p.n && p_->rows == p.rows;
+    if (!same) valid_ = false;
     p_ = &p;
+    if (same) return true;
     n_ = p.n;
     ms_ = std::max(p.rows, 1);
     const auto n = static_cast<std::size_t>(p.n);
@@ -114,6 +117,7 @@ class Kkt {
       if (best > 0) cut_[segments_++] = best;
     }
     cut_[segments_] = p.n;
+    return false;
   }
 
   // Factorises for the current working set; false when its normals are (numerically) dependent.
@@ -441,7 +445,8 @@ struct QpSolver::Work {
   std::vector<char> warm_bound;
   std::vector<int> warm_rows;
   std::vector<double> x, u_bound, u_row, minus_g, lower_or_zero, v_rows, v_bounds, e_rows;
-  std::vector<double> r_stat, dx, dv_rows, dv_bounds, normal, z;
+  std::vector<double> r_stat, dx, dv_rows, dv_bounds, normal, z, zeros;
+  bool nonzero_lower = false;  // some l_i is finite and nonzero
 };
 
 QpSolver::QpSolver() : w_(std::make_unique<Work>()) {}
@@ -459,25 +464,28 @@ QpStatus QpSolver::solve(const QpProblem& p, const std::vector<int>* warm, QpSol
   const auto un = static_cast<std::size_t>(n);
   Work& W = *w_;
   Kkt& kkt = W.kkt;
-  kkt.reset(p, same_matrix);
   std::vector<double>&x = W.x, &u_bound = W.u_bound, &u_row = W.u_row, &minus_g = W.minus_g;
   std::vector<double>&lower_or_zero = W.lower_or_zero, &v_rows = W.v_rows, &v_bounds = W.v_bounds;
   std::vector<double>& e_rows = W.e_rows;
-  u_bound.assign(un, 0.0);
-  u_row.assign(static_cast<std::size_t>(rows), 0.0);
-  minus_g.resize(un);
-  lower_or_zero.assign(un, 0.0);
-  for (int i = 0; i < n; ++i) {
-    minus_g[i] = -p.linear[i];
-    if (std::isfinite(p.lower[i])) lower_or_zero[i] = p.lower[i];
+  if (!kkt.reset(p, same_matrix)) {
+    // Every u is set by the first solve_on_set.
+    u_bound.resize(un);
+    u_row.resize(static_cast<std::size_t>(rows));
+    minus_g.resize(un);
+    lower_or_zero.assign(un, 0.0);
+    for (int i = 0; i < n; ++i) {
+      minus_g[i] = -p.linear[i];
+      if (std::isfinite(p.lower[i])) lower_or_zero[i] = p.lower[i];
+    }
+    e_rows.resize(static_cast<std::size_t>(std::max(rows, 1)));
+    W.nonzero_lower = false;
+    for (int i = 0; i < n; ++i) W.nonzero_lower = W.nonzero_lower || lower_or_zero[i] != 0;
   }
-  e_rows.resize(static_cast<std::size_t>(std::max(rows, 1)));
   // Bounds at 0 (P >= 0) contribute nothing to the right-hand sides: skipped.
-  const double* xb = nullptr;
-  for (int i = 0; i < n; ++i)
-    if (lower_or_zero[i] != 0) xb = lower_or_zero.data();
+  const double* xb = W.nonzero_lower ? lower_or_zero.data() : nullptr;
   out.x.clear();
   out.row_dual.clear();
+  out.bound_dual.clear();
   out.working_set.clear();
   out.objective = 0.0;
   int iterations = 0;
@@ -665,6 +673,7 @@ QpStatus QpSolver::solve(const QpProblem& p, const std::vector<int>* warm, QpSol
     }
     out.objective = f;
     out.row_dual.assign(u_row.begin(), u_row.end());
+    out.bound_dual.assign(u_bound.begin(), u_bound.end());
     for (int k : kkt.rows_) out.working_set.push_back(k);
     for (int i = 0; i < n; ++i)
       if (kkt.bound_[i]) out.working_set.push_back(rows + i);
@@ -744,6 +753,31 @@ QpStatus QpSolver::solve(const QpProblem& p, const std::vector<int>* warm, QpSol
     if (r == 0) return finish(QpStatus::infeasible);
     if (r == 2) return finish(QpStatus::iteration_limit);
   }
+}
+
+void QpSolver::derivative(const QpProblem& p, const std::vector<double>& db, QpSolution& d) {
+  Work& W = *w_;
+  Kkt& kkt = W.kkt;
+  kkt.reset(p, true);
+  if (!kkt.valid()) kkt.factor();
+  // G dx + N dv = 0, N^T dx = db on the working set (zero on its bounds): du = -dv.
+  const auto un = static_cast<std::size_t>(p.n);
+  W.zeros.assign(un, 0.0);
+  for (std::size_t c = 0; c < kkt.rows_.size(); ++c) W.e_rows[c] = db[kkt.rows_[c]];
+  kkt.solve(W.zeros, W.e_rows.data(), nullptr, d.x, W.v_rows, W.v_bounds);
+  d.row_dual.assign(static_cast<std::size_t>(p.rows), 0.0);
+  for (std::size_t c = 0; c < kkt.rows_.size(); ++c) d.row_dual[kkt.rows_[c]] = -W.v_rows[c];
+  d.bound_dual.assign(un, 0.0);
+  d.working_set.clear();
+  for (int k : kkt.rows_) d.working_set.push_back(k);
+  for (int i = 0; i < p.n; ++i)
+    if (kkt.bound_[i]) {
+      d.bound_dual[i] = -W.v_bounds[i];
+      d.working_set.push_back(p.rows + i);
+    }
+  d.status = QpStatus::optimal;
+  d.objective = 0.0;
+  d.iterations = 0;
 }
 
 }  // namespace screwflow::model

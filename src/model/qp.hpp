@@ -44,10 +44,11 @@ const char* to_string(QpStatus s);
 struct QpSolution {
   QpStatus status = QpStatus::infeasible;
   std::vector<double> x;
-  double objective = 0.0;        // 1/2 x^T G x + g^T x
-  std::vector<double> row_dual;  // u_k of each row (0 when inactive), G x + g = sum u_k a_k + mu
-  std::vector<int> working_set;  // active constraints: k < rows a row, rows + i the bound of x_i
-  int iterations = 0;            // active-set changes
+  double objective = 0.0;          // 1/2 x^T G x + g^T x
+  std::vector<double> row_dual;    // u_k of each row (0 when inactive), G x + g = sum u_k a_k + mu
+  std::vector<double> bound_dual;  // mu_i of each bound (0 when inactive)
+  std::vector<int> working_set;    // active constraints: k < rows a row, rows + i the bound of x_i
+  int iterations = 0;              // active-set changes
 };
 
 // Keeps its work space between solves: a solver reused for problems of one size allocates nothing
@@ -67,6 +68,12 @@ class QpSolver {
   // factorisation of the last working set is reused when `warm` is that working set.
   QpStatus solve(const QpProblem& p, const std::vector<int>* warm, QpSolution& out,
                  bool same_matrix = false);
+
+  // After an optimal solve of p (the same object, unchanged): the derivative of its solution with
+  // respect to b along db into d (x, row_dual and bound_dual; working_set is the solve's). On a
+  // fixed working set the KKT system is linear in b, so x and the multipliers are affine in b for
+  // as long as that working set stays optimal: x(b + t db) = x + t d.x.
+  void derivative(const QpProblem& p, const std::vector<double>& db, QpSolution& d);
 
  private:
   struct Work;
