@@ -62,6 +62,12 @@ struct PhiValue {
 // QP objective q = 1/2 P^T M P - P_hat^T M P).
 class FixedPhiQp {
  public:
+  // How at() evaluates a plug angle: from the affine piece of the last optimal solve where its
+  // working set is still optimal (least squares), or by a QP at every angle (bounds: its ends are
+  // where the QP's own feasibility tests, the final checks of the whole point, change their
+  // answer).
+  enum class Evaluation { pieces, every_angle };
+
   // flight_scale: the QP's variables are P / flight_scale on the flights (P elsewhere), its
   // objective the distance of those variables to the prior. Least squares needs 1 (the objective is
   // the closure); the bounds closure asks feasibility only, for which any strictly convex objective
@@ -69,8 +75,9 @@ class FixedPhiQp {
   // the barrel's: unscaled, the rows' flight coefficients are 1e-6 of their barrel ones at
   // mu_b = 1e6 and the QP declared phi_b infeasible up to 7e-3 degree inside the feasible set (the
   // feasibility LP's edge).
-  FixedPhiQp(const PlugProblem& pb, const std::vector<FormRow>& rows, double flight_scale = 1.0)
-      : pb_(pb) {
+  FixedPhiQp(const PlugProblem& pb, const std::vector<FormRow>& rows, Evaluation evaluation,
+             double flight_scale = 1.0)
+      : pb_(pb), pieces_(evaluation == Evaluation::pieces) {
     std::vector<FormRow> ordered;  // equalities first (lower == upper), then lower <= form
     for (const FormRow& r : rows)
       if (r.lower == r.upper) ordered.push_back(r);
@@ -162,46 +169,139 @@ class FixedPhiQp {
     }
   }
 
-  // The QP at phi, warm-started from `warm` (a working set at a nearby phi) or else from the last
-  // feasible solve.
+  // V and dV/dphi at phi: from the affine piece of the last optimal solve where its working set is
+  // still optimal at phi, else from the QP at phi, warm-started from `warm` (a working set at a
+  // nearby phi) or else from the last feasible solve.
   PhiValue at(double phi, const std::vector<int>* warm = nullptr) {
-    ++solves_;
+    PhiValue v;
+    v.phi = phi;
     const double sn = std::sin(phi), cs = std::cos(phi);
+    if (pieces_ && last_optimal_ && !piece_.ready) build_piece();
+    if (piece_.ready && on_piece(sn, cs)) {
+      ++known_;
+      describe(piece_x_, piece_u_, piece_.at0.working_set, sn, cs, v);
+      return v;
+    }
+    ++solves_;
     for (int k = 0; k < qp_.rows; ++k) qp_.b[k] = b0_[k] + sn * bs_[k] + cs * bc_[k];
     if (!warm && !warm_.empty()) warm = &warm_;
     solver_.solve(qp_, warm, sol_, true);
     iterations_ += sol_.iterations;
-    PhiValue v;
-    v.phi = phi;
-    if (sol_.status != QpStatus::optimal) {
+    last_optimal_ = sol_.status == QpStatus::optimal;
+    piece_.ready = false;
+    piece_.sn0 = sn;
+    piece_.cs0 = cs;
+    if (!last_optimal_) {
       if (sol_.status == QpStatus::iteration_limit) ++limits_;
       return v;
     }
     warm_ = sol_.working_set;
-    v.feasible = true;
-    v.p = sol_.x;
-    for (std::size_t j = 0; j < v.p.size(); ++j) v.p[j] *= column_scale_[j];
-    v.value = pb_.distance(v.p.data());
-    double dq = 0;
-    for (int k = 0; k < qp_.rows; ++k) dq += sol_.row_dual[k] * (cs * bs_[k] - sn * bc_[k]);
-    v.slope = 2 * dq;
-    v.working_set = sol_.working_set;
+    describe(sol_.x, sol_.row_dual, sol_.working_set, sn, cs, v);
     return v;
   }
 
   int solves() const { return solves_; }
+  int known() const { return known_; }
   int iterations() const { return iterations_; }
   int limits() const { return limits_; }
 
  private:
+  // The plug angle's value from the QP's variables x and row multipliers u: P = column_scale x,
+  // V(phi) = distance(P), dV/dphi = 2 sum_k u_k db_k/dphi.
+  void describe(const std::vector<double>& x, const std::vector<double>& u,
+                const std::vector<int>& working_set, double sn, double cs, PhiValue& v) const {
+    v.feasible = true;
+    v.p.resize(x.size());
+    for (std::size_t j = 0; j < x.size(); ++j) v.p[j] = x[j] * column_scale_[j];
+    v.value = pb_.distance(v.p.data());
+    double dq = 0;
+    for (int k = 0; k < qp_.rows; ++k) dq += u[k] * (cs * bs_[k] - sn * bc_[k]);
+    v.slope = 2 * dq;
+    v.working_set = working_set;
+  }
+
+  // The last optimal solve (at phi0) as a function of phi on its working set: b(phi) - b(phi0) =
+  // ds bs + dc bc (ds = sin(phi) - sin(phi0), dc = cos(phi) - cos(phi0)), so x(phi) = x0 + ds x_s +
+  // dc x_c and the multipliers alike (QpSolver::derivative along bs and along bc), for as long as
+  // the working set stays optimal.
+  void build_piece() {
+    Piece& c = piece_;
+    c.at0 = sol_;
+    solver_.derivative(qp_, bs_, c.ds);
+    solver_.derivative(qp_, bc_, c.dc);
+    const int n = qp_.n, m = qp_.rows;
+    c.active.assign(static_cast<std::size_t>(m + n), 0);
+    for (int w : c.at0.working_set) c.active[w] = 1;
+    c.row0.assign(m, 0.0);
+    c.row_s.assign(m, 0.0);
+    c.row_c.assign(m, 0.0);
+    for (int k = qp_.equalities; k < m; ++k) {
+      if (c.active[k]) continue;
+      const double* a = qp_.a.data() + static_cast<std::size_t>(k) * n;
+      for (int j = 0; j < n; ++j) {
+        c.row0[k] += a[j] * c.at0.x[j];
+        c.row_s[k] += a[j] * c.ds.x[j];
+        c.row_c[k] += a[j] * c.dc.x[j];
+      }
+    }
+    c.ready = true;
+  }
+
+  // Whether the piece's working set is optimal at phi, by the QP's own tests: every free x_i
+  // above its bound to 1e-13 of (1 + |l_i|), every other inequality row held to 1e-12 of
+  // (1e-3 + |b_k|) (the QP's scale also counts sum |a_kj x_j|), every multiplier of the working
+  // set's inequalities >= 0 (the QP drops the most negative one). Leaves x(phi) in piece_x_ and the
+  // row multipliers in piece_u_.
+  bool on_piece(double sn, double cs) {
+    const Piece& c = piece_;
+    const double ds = sn - c.sn0, dc = cs - c.cs0;
+    const int n = qp_.n, m = qp_.rows;
+    piece_x_.resize(n);
+    piece_u_.resize(m);
+    for (int i = 0; i < n; ++i) {
+      piece_x_[i] = c.at0.x[i] + ds * c.ds.x[i] + dc * c.dc.x[i];
+      if (c.active[m + i]) {
+        if (!(c.at0.bound_dual[i] + ds * c.ds.bound_dual[i] + dc * c.dc.bound_dual[i] >= 0))
+          return false;
+      } else if (std::isfinite(qp_.lower[i]) &&
+                 !(piece_x_[i] - qp_.lower[i] >= -1e-13 * (1 + std::abs(qp_.lower[i])))) {
+        return false;
+      }
+    }
+    for (int k = 0; k < m; ++k) {
+      piece_u_[k] = c.at0.row_dual[k] + ds * c.ds.row_dual[k] + dc * c.dc.row_dual[k];
+      if (k < qp_.equalities) continue;
+      if (c.active[k]) {
+        if (!(piece_u_[k] >= 0)) return false;
+        continue;
+      }
+      const double b = b0_[k] + sn * bs_[k] + cs * bc_[k];
+      const double row = c.row0[k] + ds * c.row_s[k] + dc * c.row_c[k];
+      if (!(row - b >= -1e-12 * (1e-3 + std::abs(b)))) return false;
+    }
+    return true;
+  }
+
+  struct Piece {
+    bool ready = false;  // of the last solve, which was optimal
+    double sn0 = 0, cs0 = 0;
+    QpSolution at0, ds, dc;    // the solve at phi0 and its derivatives along bs and bc
+    std::vector<char> active;  // k < rows: row k, rows + i: the bound of x_i in the working set
+    std::vector<double> row0, row_s, row_c;  // a_k^T of x0, x_s, x_c (rows off the working set)
+  };
+
   const PlugProblem& pb_;
+  const bool pieces_;
   QpProblem qp_;
   std::vector<double> b0_, bs_, bc_;  // b(phi) = b0 + sin(phi) bs + cos(phi) bc
   std::vector<double> column_scale_;  // P_j = column_scale_j x_j
   QpSolver solver_;
   QpSolution sol_;
+  bool last_optimal_ = false;
+  Piece piece_;
+  std::vector<double> piece_x_, piece_u_;
   std::vector<int> warm_;
-  int solves_ = 0, iterations_ = 0, limits_ = 0;
+  int solves_ = 0, known_ = 0, iterations_ = 0, limits_ = 0;
 };
 
 const std::vector<int>* warm_of(const PhiValue& v) {
@@ -321,8 +421,10 @@ std::optional<PhiValue> lowest_local_minimum(FixedPhiQp& q, const std::vector<Ph
 }
 
 std::string qp_summary(const FixedPhiQp& q) {
-  return fmt::format("QP (Goldfarb-Idnani): {} fixed-phi_b solves, {} active-set iterations",
-                     q.solves(), q.iterations());
+  return fmt::format(
+      "QP (Goldfarb-Idnani): {} fixed-phi_b solves, {} active-set iterations, {} plug angles on "
+      "the working set of a neighbour",
+      q.solves(), q.iterations(), q.known());
 }
 
 }  // namespace
@@ -333,7 +435,7 @@ void solve_least_squares_qp(const CaseSpec& c, SolveResult& r) {
   if (auto why = stick_reason(c, phi_ub)) return set_stick(r, *why);
   const PressureProfiles prior = case_prior(c);
   const PlugProblem pb(c.geometry, c.friction, c.model.nodes, prior);
-  FixedPhiQp q(pb, pb.corrected_rows());
+  FixedPhiQp q(pb, pb.corrected_rows(), FixedPhiQp::Evaluation::pieces);
   const std::string what =
       fmt::format("least squares to a {} prior, N = {}",
                   c.model.prior_path.empty() ? "uniform" : "measured", c.model.nodes);
@@ -407,7 +509,8 @@ void solve_bounds_qp(const CaseSpec& c, SolveResult& r) {
   const PressureProfiles prior =
       graded_uniform_prior(c.geometry, c.model.nodes, bound_radius_m(c.geometry, c.friction));
   const PlugProblem pb(c.geometry, c.friction, c.model.nodes, prior);
-  FixedPhiQp q(pb, pb.corrected_rows(), std::max(1.0, c.friction.barrel));
+  FixedPhiQp q(pb, pb.corrected_rows(), FixedPhiQp::Evaluation::every_angle,
+               std::max(1.0, c.friction.barrel));
   std::vector<PhiValue> grid = scan(q, 0.0, phi_ub, kGrid);
   int first = -1, last = -1;
   for (int i = 0; i < kGrid; ++i)
