@@ -2,6 +2,7 @@
 // bundled rheology table (cases/rheology.toml, installed to <datadir>/screwflow/cases) whose
 // [particles.key] matches the case's [dem] particles. Keys documented in cases/README.md.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -104,6 +105,201 @@ std::string mismatch(const CaseSpec& c, const toml::table& key) {
   return {};
 }
 
+// A wall-layer curve [[K, f], ...] of [material]: at least one pair, K strictly increasing, f >= 0.
+SlipLimitCurve read_curve(Section& s, const char* key) {
+  SlipLimitCurve out;
+  const auto pairs = s.opt_pairs(key);
+  if (!pairs) return out;
+  if (pairs->empty()) s.fail(key, "[]", "must hold at least one [K, f] pair");
+  for (std::size_t i = 0; i < pairs->size(); ++i) {
+    const auto [k, f] = (*pairs)[i];
+    if (i > 0 && !(k > out.ratio.back()))
+      s.fail(key, "[" + format_number(k) + ", " + format_number(f) + "]",
+             "the lateral stress ratios K must be strictly increasing (after K = " +
+                 format_number(out.ratio.back()) + ")");
+    if (!(f >= 0))
+      s.fail(key, "[" + format_number(k) + ", " + format_number(f) + "]",
+             "the slip limit f must be >= 0");
+    out.ratio.push_back(k);
+    out.slip_limit.push_back(f);
+  }
+  return out;
+}
+
+// The numbers of array key in a rheology-table entry (integers or floats), or an empty vector when
+// the key is absent.
+std::vector<double> table_numbers(const toml::table& t, const char* key, const std::string& path,
+                                  const std::string& where) {
+  std::vector<double> out;
+  const toml::node* n = t.get(key);
+  if (!n) return out;
+  const auto* arr = n->as_array();
+  if (!arr || arr->empty())
+    throw InputError(path, where + "." + key, format_value(*n),
+                     "must be a non-empty array of numbers");
+  for (const auto& e : *arr) {
+    const auto v = e.value<double>();
+    if (!v || !std::isfinite(*v))
+      throw InputError(path, where + "." + key, format_value(*n), "must hold finite numbers");
+    out.push_back(*v);
+  }
+  return out;
+}
+
+// The wall entry's lateral_ratio and lateral_slip_limit as a curve (empty when the entry has
+// neither), checked: equal lengths, ratio strictly increasing, slip limits >= 0.
+SlipLimitCurve table_curve(const toml::table& wall, const std::string& path,
+                           const std::string& where) {
+  SlipLimitCurve c;
+  c.ratio = table_numbers(wall, "lateral_ratio", path, where);
+  c.slip_limit = table_numbers(wall, "lateral_slip_limit", path, where);
+  if (c.ratio.size() != c.slip_limit.size())
+    throw InputError(
+        path, where + ".lateral_slip_limit", std::to_string(c.slip_limit.size()) + " values",
+        "must have as many values as lateral_ratio (" + std::to_string(c.ratio.size()) + ")");
+  for (std::size_t i = 0; i < c.ratio.size(); ++i) {
+    if (i > 0 && !(c.ratio[i] > c.ratio[i - 1]))
+      throw InputError(path, where + ".lateral_ratio", format_number(c.ratio[i]),
+                       "must be strictly increasing");
+    if (!(c.slip_limit[i] >= 0))
+      throw InputError(path, where + ".lateral_slip_limit", format_number(c.slip_limit[i]),
+                       "must be >= 0");
+  }
+  return c;
+}
+
+// The bundled rheology table, parsed, and the entry that matches the case's [dem] particles.
+struct TableEntry {
+  std::string path, name;
+  toml::table root;
+  const toml::table* entry = nullptr;
+};
+
+void find_entry(const CaseSpec& c, const std::string& file, TableEntry& out) {
+  std::vector<std::string> tried = table_candidates();
+  for (const auto& p : tried) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(p, ec)) {
+      out.path = p;
+      break;
+    }
+  }
+  if (out.path.empty()) {
+    std::string list;
+    for (const auto& p : tried) list += (list.empty() ? "" : ", ") + p;
+    throw InputError(file, "model.kinematics", "\"sheared\"",
+                     "the bundled rheology table rheology.toml was not found (looked in " + list +
+                         "; set SCREWFLOW_DATA_DIR to its directory), or give [material] mu_s, "
+                         "mu_2, I_0");
+  }
+  try {
+    out.root =
+        toml::parse(read_input_file(out.path, kMaxCaseFileBytes, "rheology table"), out.path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(out.path, "", "", "malformed TOML: " + printable(e.description()));
+  }
+  std::string closest;
+  if (const auto* sets = out.root["particles"].as_array()) {
+    for (const auto& entry : *sets) {
+      const auto* t = entry.as_table();
+      if (!t) continue;
+      const auto* key = (*t)["key"].as_table();
+      const auto* bulk = (*t)["bulk"].as_table();
+      if (!key || !bulk) continue;
+      const std::string why = mismatch(c, *key);
+      const std::string name = (*t)["name"].value_or(std::string("(unnamed)"));
+      if (!why.empty()) {
+        if (closest.empty()) closest = name + ": " + why;
+        continue;
+      }
+      out.entry = t;
+      out.name = name;
+      return;
+    }
+  }
+  throw InputError(file, "dem", "(particle set)",
+                   "model.kinematics = \"sheared\" needs the rheology of these particles, and "
+                   "no entry of " +
+                       out.path + " matches them" + (closest.empty() ? "" : " (" + closest + ")") +
+                       ": calibrate them with `screwflow rheometry CASE --out DIR` and add the "
+                       "result to the table, or give [material] mu_s, mu_2, I_0");
+}
+
+// The wall-layer law's curves (model.wall_law = "layer"): from [material] when any curve key is
+// given (a wall without one keeps Coulomb at its contact friction), else from the table entry of
+// the [dem] particles, each wall matched by its contact friction to a [[particles.wall]] entry
+// with lateral_ratio and lateral_slip_limit (no such entry: Coulomb at its contact friction).
+void resolve_wall_law(CaseSpec& c, const std::string& file, TableEntry& table) {
+  const MaterialRheology& m = c.material_rheology;
+  BulkRheology& b = c.model.rheology;
+  const std::pair<const char*, const SlipLimitCurve*> given[4] = {
+      {"wall_lateral_slip_limit", &m.wall_lateral},
+      {"barrel_lateral_slip_limit", &m.barrel_lateral},
+      {"shaft_lateral_slip_limit", &m.shaft_lateral},
+      {"flight_lateral_slip_limit", &m.flight_lateral}};
+  const bool any_given = std::any_of(std::begin(given), std::end(given),
+                                     [](const auto& g) { return !g.second->empty(); });
+  if (!c.model.wall_layer_law) {
+    for (const auto& g : given)
+      if (!g.second->empty())
+        throw InputError(file, std::string("material.") + g.first, "(a curve)",
+                         "is used only with model.wall_law = \"layer\" (the default, \"contact\", "
+                         "keeps Coulomb walls at the [friction] coefficients)");
+    b.wall_source = "contact friction";
+    return;
+  }
+  struct WallRef {
+    const char* name;
+    double friction;
+    const SlipLimitCurve* own;
+    SlipLimitCurve* out;
+  };
+  const WallRef walls[3] = {{"barrel", c.friction.barrel, &m.barrel_lateral, &b.barrel_lateral},
+                            {"shaft", c.friction.shaft, &m.shaft_lateral, &b.shaft_lateral},
+                            {"flight", c.friction.flight, &m.flight_lateral, &b.flight_lateral}};
+  std::string layer, contact;
+  auto note = [](std::string& list, const char* name) {
+    list += (list.empty() ? "" : ", ") + std::string(name);
+  };
+  if (any_given) {
+    for (const auto& w : walls) {
+      *w.out = w.own->empty() ? m.wall_lateral : *w.own;
+      if (w.friction > 0 && !w.out->empty())
+        note(layer, w.name);
+      else
+        note(contact, w.name);
+    }
+    b.wall_source = "layer law from [material]";
+  } else {
+    if (!c.dem.present)
+      throw InputError(file, "model.wall_law", "\"layer\"",
+                       "needs the wall-layer curves: [material] wall_lateral_slip_limit = [[K, f], "
+                       "...] (or barrel_, shaft_, flight_lateral_slip_limit), or a [dem] section "
+                       "whose particles are in the rheology table");
+    if (!table.entry) find_entry(c, file, table);
+    const auto* entries = (*table.entry)["wall"].as_array();
+    for (const auto& w : walls) {
+      if (w.friction > 0 && entries)
+        for (const auto& e : *entries) {
+          const auto* t = e.as_table();
+          const auto f = t ? (*t)["friction"].value<double>() : std::nullopt;
+          if (!f || !close(*f, w.friction)) continue;
+          *w.out = table_curve(
+              *t, table.path,
+              "particles.wall (" + table.name + ", friction " + format_number(*f) + ")");
+          break;
+        }
+      if (w.friction > 0 && !w.out->empty())
+        note(layer, w.name);
+      else
+        note(contact, w.name);
+    }
+    b.wall_source = "layer law from " + table.path + ": " + table.name;
+  }
+  b.wall_source += " (" + (layer.empty() ? std::string("no wall") : layer) + ")";
+  if (!contact.empty()) b.wall_source += "; contact friction: " + contact;
+}
+
 }  // namespace
 
 void read_bulk_rheology_keys(Section& s, MaterialRheology& m) {
@@ -122,6 +318,10 @@ void read_bulk_rheology_keys(Section& s, MaterialRheology& m) {
     s.require_positive("particle_diameter", *dp);
     m.particle_diameter_m = *dp;
   }
+  m.wall_lateral = read_curve(s, "wall_lateral_slip_limit");
+  m.barrel_lateral = read_curve(s, "barrel_lateral_slip_limit");
+  m.shaft_lateral = read_curve(s, "shaft_lateral_slip_limit");
+  m.flight_lateral = read_curve(s, "flight_lateral_slip_limit");
 }
 
 void resolve_bulk_rheology(CaseSpec& c) {
@@ -130,6 +330,7 @@ void resolve_bulk_rheology(CaseSpec& c) {
   BulkRheology& b = c.model.rheology;
   const MaterialRheology& m = c.material_rheology;
   b.present = true;
+  TableEntry table;
   if ((m.mu_2 || m.inertial_i0) && !m.mu_s)
     throw InputError(file, m.mu_2 ? "material.mu_2" : "material.I_0",
                      format_number(m.mu_2 ? *m.mu_2 : *m.inertial_i0),
@@ -146,6 +347,7 @@ void resolve_bulk_rheology(CaseSpec& c) {
       throw InputError(file, "material.mu_2", format_number(b.mu_2),
                        "a rate-dependent bulk (mu_2 > mu_s) needs the grain size for the inertial "
                        "number: give material.particle_diameter (m) or a [dem] section");
+    resolve_wall_law(c, file, table);
     return;
   }
   if (!c.dem.present)
@@ -154,63 +356,20 @@ void resolve_bulk_rheology(CaseSpec& c) {
                      "mu_s (and mu_2, I_0), or a [dem] section whose particles are in the "
                      "rheology table (calibrate new particles with `screwflow rheometry CASE "
                      "--out DIR`)");
-  std::string path;
-  std::vector<std::string> tried = table_candidates();
-  for (const auto& p : tried) {
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(p, ec)) {
-      path = p;
-      break;
-    }
-  }
-  if (path.empty()) {
-    std::string list;
-    for (const auto& p : tried) list += (list.empty() ? "" : ", ") + p;
-    throw InputError(file, "model.kinematics", "\"sheared\"",
-                     "the bundled rheology table rheology.toml was not found (looked in " + list +
-                         "; set SCREWFLOW_DATA_DIR to its directory), or give [material] mu_s, "
-                         "mu_2, I_0");
-  }
-  toml::table root;
-  try {
-    root = toml::parse(read_input_file(path, kMaxCaseFileBytes, "rheology table"), path);
-  } catch (const toml::parse_error& e) {
-    throw InputError(path, "", "", "malformed TOML: " + printable(e.description()));
-  }
-  std::string closest;
-  if (const auto* sets = root["particles"].as_array()) {
-    for (const auto& entry : *sets) {
-      const auto* t = entry.as_table();
-      if (!t) continue;
-      const auto* key = (*t)["key"].as_table();
-      const auto* bulk = (*t)["bulk"].as_table();
-      if (!key || !bulk) continue;
-      const std::string why = mismatch(c, *key);
-      const std::string name = (*t)["name"].value_or(std::string("(unnamed)"));
-      if (!why.empty()) {
-        if (closest.empty()) closest = name + ": " + why;
-        continue;
-      }
-      const auto mu_s = (*bulk)["mu_s"].value<double>();
-      const auto mu_2 = (*bulk)["mu_2"].value<double>();
-      const auto i0 = (*bulk)["I_0"].value<double>();
-      if (!mu_s || !mu_2 || !i0 || !(*mu_s > 0) || !(*mu_2 >= *mu_s) || !(*i0 > 0))
-        throw InputError(path, "particles.bulk", name,
-                         "needs numbers mu_s > 0, mu_2 >= mu_s and I_0 > 0");
-      b.mu_s = *mu_s;
-      b.mu_2 = *mu_2;
-      b.inertial_i0 = *i0;
-      b.particle_diameter_m = c.dem.particle_diameter_m;
-      b.source = path + ": " + name;
-      return;
-    }
-  }
-  throw InputError(file, "dem", "(particle set)",
-                   "model.kinematics = \"sheared\" needs the bulk rheology of these particles, and "
-                   "no entry of " +
-                       path + " matches them" + (closest.empty() ? "" : " (" + closest + ")") +
-                       ": calibrate them with `screwflow rheometry CASE --out DIR` and add the "
-                       "result to the table, or give [material] mu_s, mu_2, I_0");
+  find_entry(c, file, table);
+  const auto* bulk = (*table.entry)["bulk"].as_table();
+  const auto mu_s = (*bulk)["mu_s"].value<double>();
+  const auto mu_2 = (*bulk)["mu_2"].value<double>();
+  const auto i0 = (*bulk)["I_0"].value<double>();
+  if (!mu_s || !mu_2 || !i0 || !(*mu_s > 0) || !(*mu_2 >= *mu_s) || !(*i0 > 0))
+    throw InputError(table.path, "particles.bulk", table.name,
+                     "needs numbers mu_s > 0, mu_2 >= mu_s and I_0 > 0");
+  b.mu_s = *mu_s;
+  b.mu_2 = *mu_2;
+  b.inertial_i0 = *i0;
+  b.particle_diameter_m = c.dem.particle_diameter_m;
+  b.source = table.path + ": " + table.name;
+  resolve_wall_law(c, file, table);
 }
 
 }  // namespace screwflow::detail

@@ -23,6 +23,14 @@ sheared::Options options_of(const CaseSpec& c) {
   o.shaft.friction = c.friction.shaft;
   o.flight.friction = c.friction.flight;
   const BulkRheology& b = c.model.rheology;
+  // model.wall_law = "layer": mu_w = min(contact friction, f(K)) with the curves resolved from
+  // [material] or the rheology table (empty: Coulomb at the contact friction).
+  auto curve = [](const SlipLimitCurve& s) { return sheared::SlipCurve{s.ratio, s.slip_limit}; };
+  if (c.model.wall_layer_law) {
+    o.barrel.lateral = curve(b.barrel_lateral);
+    o.shaft.lateral = curve(b.shaft_lateral);
+    o.flight.lateral = curve(b.flight_lateral);
+  }
   o.mu_s = b.mu_s;
   o.mu_2 = std::max(b.mu_2, b.mu_s);
   o.inertial_i0 = b.inertial_i0;
@@ -59,7 +67,10 @@ ShearedTotals solve_sheared(const CaseSpec& c, SolveResult& r) {
       r.status = Status::failed;
       break;
   }
-  r.message = "sheared flow, bulk from " + c.model.rheology.source + ": " + s.message;
+  r.message = "sheared flow, bulk from " + c.model.rheology.source + ", walls: " +
+              (c.model.rheology.wall_source.empty() ? std::string("contact friction")
+                                                    : c.model.rheology.wall_source) +
+              ": " + s.message;
   r.phi_b_rad = std::clamp(s.phi_b_layer_rad, 0.0, kPi / 2);
   // Mean barrel normal stress = 1 on one pitch: Pb0 = p; the other moments are not formed.
   r.moments = PressureMoments{};

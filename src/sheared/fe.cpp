@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 namespace screwflow::sheared::detail {
 
@@ -123,18 +124,26 @@ std::array<double, 3> outward_normal(Side side, const Helix& x) {
   return {0.0, 0.0, 0.0};
 }
 
-// Wall friction at a wall point: the force density F = mu P_n s_hat (the residual's wall term is
+// Wall friction at a wall point: the force density F = mu_w P_n s_hat (the residual's wall term is
 // +int F . w dA), P_n = P - n.tau.n (positive part), s_hat = s / sqrt(|s|^2 + delta^2), s the slip
 // velocity of the material against the wall (barrel: moving at -1 e_theta in the screw frame).
+// mu_w is the wall's friction, or with the wall-layer law (wall.lateral not empty)
+//   mu_w = smooth_min(friction, f(K)),  K = sigma_ss / sigma_nn = (P - s_hat.tau.s_hat) / P_n+,
+// the lateral stress ratio of the compressive stress sigma = P I - tau along the slip direction
+// (s_hat regularised, so that at rest, s_hat -> 0, sigma_ss -> P). K_perp is the same along
+// p = n x s_hat (reported only).
 template <class T>
 struct Friction {
   T pn;                  // normal stress (not clipped)
   std::array<T, 3> f;    // F, cylindrical
   std::array<T, 3> dir;  // s_hat
+  T mu;                  // mu_w
+  T k, k_perp;           // K and K_perp (0 in the Jacobian path without a layer law)
 };
 
 template <class T>
-Friction<T> wall_friction(const T* q, const Helix& x, const Law& law, Side side, double mu) {
+Friction<T> wall_friction(const T* q, const Helix& x, const Law& law, Side side, double mu,
+                          const Curve* lateral = nullptr) {
   using std::sqrt;
   T tau[3][3], div;
   deviatoric_stress(q, x, law, tau, div);
@@ -147,11 +156,31 @@ Friction<T> wall_friction(const T* q, const Helix& x, const Law& law, Side side,
   auto v = cylindrical(q, x);
   if (side == Side::barrel) v[1] = v[1] + 1.0;
   const T norm = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + law.delta * law.delta);
-  const T load = mu * smooth_positive(out.pn, law.p_floor);
-  for (int i = 0; i < 3; ++i) {
-    out.dir[i] = v[i] / norm;
-    out.f[i] = load * out.dir[i];
+  for (int i = 0; i < 3; ++i) out.dir[i] = v[i] / norm;
+  const T pn_pos = smooth_positive(out.pn, law.p_floor);
+  out.mu = T(mu);
+  out.k = T(0.0);
+  out.k_perp = T(0.0);
+  const bool law_on = lateral && !lateral->empty() && mu > 0.0;
+  if (law_on || std::is_same<T, double>::value) {
+    // p = n x s_hat (cylindrical components are right-handed: e_r x e_theta = e_z).
+    const std::array<T, 3> pv = {n[1] * out.dir[2] - n[2] * out.dir[1],
+                                 n[2] * out.dir[0] - n[0] * out.dir[2],
+                                 n[0] * out.dir[1] - n[1] * out.dir[0]};
+    T tss = T(0.0), tpp = T(0.0);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        tss = tss + out.dir[i] * out.dir[j] * tau[i][j];
+        tpp = tpp + pv[i] * pv[j] * tau[i][j];
+      }
+    out.k = (q[9] - tss) / pn_pos;
+    out.k_perp = (q[9] - tpp) / pn_pos;
+    if (law_on)
+      out.mu =
+          smooth_min(mu, curve_value(*lateral, out.k, law.wall_ratio_width), law.wall_min_width);
   }
+  const T load = out.mu * pn_pos;
+  for (int i = 0; i < 3; ++i) out.f[i] = load * out.dir[i];
   return out;
 }
 
@@ -397,7 +426,7 @@ void Problem::assemble_with(const std::vector<double>& x, const Law& law, std::v
           const Helix hx(s.r, h_);
           // dA per unit dtheta: r dzeta on barrel and shaft, sqrt(r^2 + h^2) dr on the flights.
           const double da = edges[e].on_xi ? kGw[gk] * s.jz * s.r : kGw[gk] * s.jr * hx.rho;
-          const auto fr = wall_friction(q, hx, law, edges[e].side, wall.friction);
+          const auto fr = wall_friction(q, hx, law, edges[e].side, wall.friction, &wall.lateral);
           if (barrel) {
             // g = (1 / L_zeta) int_barrel P_n dzeta - 1.
             const double wz = kGw[gk] * s.jz / lz_;
@@ -413,7 +442,7 @@ void Problem::assemble_with(const std::vector<double>& x, const Law& law, std::v
           }
           // F . w with w = (w_r, W, w_n): w_theta = r W - s w_n, w_z = -h W - c w_n.
           const QN coef[3] = {fr.f[0], hx.r * fr.f[1] - h_ * fr.f[2],
-                             -hx.s * fr.f[1] - hx.c * fr.f[2]};
+                              -hx.s * fr.f[1] - hx.c * fr.f[2]};
           Out co[3];
           for (int c = 0; c < 3; ++c) chain(coef[c], co[c]);
           for (int l = 0; l < 9; ++l) {
@@ -472,13 +501,27 @@ Problem::WallTerms Problem::wall_terms(const std::vector<double>& x, const Law& 
           const Shape s = shape(mesh_, er, ez, xi, eta);
           const double da = edges[e].on_xi ? kGw[gk] * s.jz * r : kGw[gk] * s.jr * hx.rho;
           const double mu = wall.no_slip ? 0.0 : wall.friction;
-          const auto fr = wall_friction(q, hx, law, edges[e].side, mu);
+          const auto fr = wall_friction(q, hx, law, edges[e].side, mu, &wall.lateral);
           const double pw = da * (fr.f[1] * r - h_ * fr.f[2]);
           const int side = static_cast<int>(edges[e].side);
           t.shear[side] +=
               da * std::sqrt(fr.f[0] * fr.f[0] + fr.f[1] * fr.f[1] + fr.f[2] * fr.f[2]);
-          t.normal[side] += da * smooth_positive(fr.pn, law.p_floor);
+          const double pn_pos = smooth_positive(fr.pn, law.p_floor);
+          t.normal[side] += da * pn_pos;
           t.area[side] += da;
+          t.k[side] += da * pn_pos * fr.k;
+          t.k_perp[side] += da * pn_pos * fr.k_perp;
+          Result::WallPoint wp;
+          wp.wall = side;
+          wp.r_m = r;
+          wp.zeta_m = mesh_.ze[ez] + 0.5 * (eta + 1.0) * (mesh_.ze[ez + 1] - mesh_.ze[ez]);
+          wp.area_m2 = da;
+          wp.normal_stress = fr.pn;
+          wp.shear_stress = std::sqrt(fr.f[0] * fr.f[0] + fr.f[1] * fr.f[1] + fr.f[2] * fr.f[2]);
+          wp.friction = fr.mu;
+          wp.k = fr.k;
+          wp.k_perp = fr.k_perp;
+          t.points.push_back(wp);
           if (edges[e].side == Side::barrel) {
             t.barrel_power += pw;
             t.torque += kGw[gk] * s.jz * fr.f[1];

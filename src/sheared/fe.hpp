@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "kernels.hpp"
+#include "screwflow/sheared/sheared.hpp"
 
 namespace screwflow::sheared::detail {
 
@@ -14,6 +15,9 @@ enum class Side { shaft, barrel, leading, trailing };
 struct WallSpec {
   double friction = 0.0;
   bool no_slip = false;
+  // The wall-layer law: empty, Coulomb at friction; else mu_w = smooth_min(friction, f(K)),
+  // K = sigma_ss / sigma_nn at the wall point (wall_friction in fe.cpp).
+  Curve lateral;
 };
 
 struct Mesh {
@@ -78,6 +82,11 @@ class Problem {
     double shear[4] = {0.0, 0.0, 0.0, 0.0};
     double normal[4] = {0.0, 0.0, 0.0, 0.0};
     double area[4] = {0.0, 0.0, 0.0, 0.0};
+    // int K P_n+ dA and int K_perp P_n+ dA (over normal[] the normal-force weighted means).
+    double k[4] = {0.0, 0.0, 0.0, 0.0};
+    double k_perp[4] = {0.0, 0.0, 0.0, 0.0};
+    // Every quadrature point, scaled (lengths r_b, area r_b^2 per radian).
+    std::vector<Result::WallPoint> points;
   };
   WallTerms wall_terms(const std::vector<double>& x, const Law& law) const;
 

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <vector>
 
 namespace screwflow::sheared::detail {
 
@@ -118,6 +119,10 @@ struct Law {
   double eps = 1e-3;      // rate regularisation
   double delta = 1e-3;    // slip regularisation
   double p_floor = 1e-3;  // positive part of P for the yield stress: (P + sqrt(P^2 + f^2)) / 2
+  // Wall-layer law (WallSpec::lateral): the width of the rounded kinks of f(K), in K, and of the
+  // smooth minimum with the contact friction, in friction.
+  double wall_ratio_width = 0.05;
+  double wall_min_width = 0.01;
   // Nonlocal granular fluidity (Kamrin and Koval 2012) in its quasi-static limit: tau = P gdot / g,
   // g = g_loc(mu) + xi^2 lap g, xi^2 = A^2 d^2 / |mu - mu_s|, mu = |gdot| / g, with the local part
   // g_loc = k_loc (mu - mu_s)_+ / mu_s a stiff penalty (k_loc -> infinity: mu -> mu_s where the local
@@ -127,6 +132,43 @@ struct Law {
   double k_loc = 1e3;  // local-fluidity penalty, units of omega
   double dmu = 1e-2;   // |mu - mu_s| -> sqrt((mu - mu_s)^2 + dmu^2) in 1 / xi^2
 };
+
+// The smooth positive part sp(x) = (x + sqrt(x^2 + w^2)) / 2 of width w: C-infinity, sp(0) = w / 2,
+// within w^2 / (4 |x|) of max(x, 0) away from 0.
+template <class T>
+T soft_plus(const T& x, double w) {
+  using std::sqrt;
+  return 0.5 * (x + sqrt(x * x + w * w));
+}
+
+// A wall layer's slip limit against a stress ratio, f(K): the piecewise-linear curve through
+// (k_i, f_i), k strictly increasing, held at f_0 below k_0 and at f_last above k_last, with every
+// kink rounded over a width w in K:
+//   f(K) = f_0 + sum_i m_i [sp(K - k_i) - sp(K - k_{i+1})],  m_i = (f_{i+1} - f_i) / (k_{i+1} - k_i),
+// each bracket a smooth ramp from 0 to k_{i+1} - k_i (monotone in K). At a kink the rounding
+// changes f by (m_i - m_{i-1}) w / 2; a point a distance d from every kink is within
+// sum |m| w^2 / (4 d) of the table's linear interpolation. One point: the constant f_0.
+struct Curve {
+  std::vector<double> k, f;
+  bool empty() const { return k.empty(); }
+};
+
+template <class T>
+T curve_value(const Curve& c, const T& kk, double w) {
+  T out = T(c.f.front());
+  for (std::size_t i = 0; i + 1 < c.k.size(); ++i) {
+    const double m = (c.f[i + 1] - c.f[i]) / (c.k[i + 1] - c.k[i]);
+    out = out + m * (soft_plus(kk - c.k[i], w) - soft_plus(kk - c.k[i + 1], w));
+  }
+  return out;
+}
+
+// The smooth minimum of a constant a and b, a - sp(a - b) = (a + b - sqrt((a - b)^2 + w^2)) / 2:
+// C-infinity, below min(a, b) by w / 2 at a = b and by w^2 / (4 |a - b|) away from it.
+template <class T>
+T smooth_min(double a, const T& b, double w) {
+  return a - soft_plus(a - b, w);
+}
 
 // Helix quantities at radius r (lead h): rho = sqrt(r^2 + h^2), cos a = r / rho, sin a = h / rho.
 struct Helix {

@@ -378,6 +378,24 @@ void fill_results(const Options& o, const detail::Problem& p, const detail::Law&
   res.mean_pressure_shaft = mean_pn(detail::Side::shaft);
   res.mean_pressure_leading = mean_pn(detail::Side::leading);
   res.mean_pressure_trailing = mean_pn(detail::Side::trailing);
+  auto mean_k = [&](detail::Side side, const double* k) {
+    const int i = static_cast<int>(side);
+    return wt.normal[i] > 0 ? k[i] / wt.normal[i] : 0.0;
+  };
+  res.mean_k_barrel = mean_k(detail::Side::barrel, wt.k);
+  res.mean_k_shaft = mean_k(detail::Side::shaft, wt.k);
+  res.mean_k_leading = mean_k(detail::Side::leading, wt.k);
+  res.mean_k_trailing = mean_k(detail::Side::trailing, wt.k);
+  res.mean_k_perp_barrel = mean_k(detail::Side::barrel, wt.k_perp);
+  res.mean_k_perp_shaft = mean_k(detail::Side::shaft, wt.k_perp);
+  res.mean_k_perp_leading = mean_k(detail::Side::leading, wt.k_perp);
+  res.mean_k_perp_trailing = mean_k(detail::Side::trailing, wt.k_perp);
+  res.wall_points = wt.points;
+  for (auto& w : res.wall_points) {
+    w.r_m *= rb;
+    w.zeta_m *= rb;
+    w.area_m2 *= rb * rb;
+  }
 
   // Net fluxes: r int u_r dzeta through each cylinder, int u_n rho dr through each helicoid.
   double worst = 0.0;
@@ -431,6 +449,27 @@ std::string validate(const Options& o) {
   for (const auto* w : {&o.barrel, &o.shaft, &o.flight})
     if (!(w->friction >= 0 && std::isfinite(w->friction)))
       return rule("wall friction", w->friction, ">= 0 and finite");
+  {
+    const char* names[3] = {"barrel.lateral", "shaft.lateral", "flight.lateral"};
+    const Wall* walls[3] = {&o.barrel, &o.shaft, &o.flight};
+    for (int k = 0; k < 3; ++k) {
+      const SlipCurve& c = walls[k]->lateral;
+      const std::string name = names[k];
+      if (c.ratio.size() != c.slip_limit.size())
+        return name + ": ratio and slip_limit must have the same length (" +
+               std::to_string(c.ratio.size()) + " and " + std::to_string(c.slip_limit.size()) + ")";
+      for (std::size_t i = 0; i < c.ratio.size(); ++i) {
+        if (!std::isfinite(c.ratio[i]))
+          return rule((name + ".ratio").c_str(), c.ratio[i], "finite");
+        if (i > 0 && !(c.ratio[i] > c.ratio[i - 1]))
+          return rule((name + ".ratio").c_str(), c.ratio[i], "strictly increasing");
+        if (!(c.slip_limit[i] >= 0 && std::isfinite(c.slip_limit[i])))
+          return rule((name + ".slip_limit").c_str(), c.slip_limit[i], ">= 0 and finite");
+      }
+    }
+  }
+  if (!(o.wall_ratio_width > 0)) return rule("wall_ratio_width", o.wall_ratio_width, "> 0");
+  if (!(o.wall_min_width > 0)) return rule("wall_min_width", o.wall_min_width, "> 0");
   if (o.barrel.law == WallLaw::coulomb && o.barrel.friction == 0.0)
     return rule("barrel.friction", 0.0, "> 0 (a frictionless barrel cannot drive the flow)");
   if (o.rheology == Rheology::mu_i) {
@@ -483,7 +522,12 @@ Result solve(const Options& o) {
   mesh.nz = o.cells_zeta;
   mesh.re = detail::graded_edges(a, 1.0, o.cells_r, o.grading);
   mesh.ze = detail::graded_edges(0.0, lz, o.cells_zeta, o.grading);
-  auto spec = [](const Wall& w) { return detail::WallSpec{w.friction, w.law == WallLaw::no_slip}; };
+  auto spec = [](const Wall& w) {
+    detail::WallSpec ws{w.friction, w.law == WallLaw::no_slip, {}};
+    ws.lateral.k = w.lateral.ratio;
+    ws.lateral.f = w.lateral.slip_limit;
+    return ws;
+  };
   const detail::WallSpec walls[4] = {spec(o.shaft), spec(o.barrel), spec(o.flight), spec(o.flight)};
   detail::Problem problem(mesh, h, walls, lz);
 
@@ -499,6 +543,8 @@ Result solve(const Options& o) {
                      std::sqrt(o.particle_density_kg_m3 / o.pressure_scale_pa);
   target.eps = o.rate_regularisation;
   target.delta = o.slip_regularisation;
+  target.wall_ratio_width = o.wall_ratio_width;
+  target.wall_min_width = o.wall_min_width;
 
   std::vector<double> x;
   initial_guess(problem, x);

@@ -267,7 +267,8 @@ TEST_CASE("TheAssembledJacobianMatchesCentralDifferences", "[sheared]") {
   m.nz = 3;
   m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
   m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
-  const d::WallSpec walls[4] = {{0.3, false}, {0.5, false}, {0.3, false}, {0.3, false}};
+  const d::WallSpec walls[4] = {
+      {0.3, false, {}}, {0.5, false, {}}, {0.3, false, {}}, {0.3, false, {}}};
   const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0);
   d::Law law;
   law.mu_s = 0.38;
@@ -342,7 +343,8 @@ TEST_CASE("TheNonlocalJacobianMatchesCentralDifferences", "[sheared][nonlocal]")
   m.nz = 2;
   m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
   m.ze = d::graded_edges(0.0, 4.0, 2, 2.0);
-  const d::WallSpec walls[4] = {{0.3, false}, {0.5, false}, {0.3, false}, {0.3, false}};
+  const d::WallSpec walls[4] = {
+      {0.3, false, {}}, {0.5, false, {}}, {0.3, false, {}}, {0.3, false, {}}};
   const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0, true);
   REQUIRE(p.components() == 4);
   d::Law law;
@@ -386,7 +388,8 @@ TEST_CASE("TheFluidityEquationIsAScreenedPoissonEquationBelowYield", "[sheared][
     m.nz = 1;
     m.re = d::graded_edges(0.5, 1.0, m.nr, 1.0);
     m.ze = d::graded_edges(0.0, 0.1, 1, 1.0);
-    const d::WallSpec walls[4] = {{0.0, false}, {0.5, false}, {0.0, false}, {0.0, false}};
+    const d::WallSpec walls[4] = {
+        {0.0, false, {}}, {0.5, false, {}}, {0.0, false, {}}, {0.0, false, {}}};
     const d::Problem p(m, 0.0, walls, 0.1, true);
     std::vector<double> x(p.size(), 0.0), f;
     for (int j = 0; j < m.vz(); ++j)
@@ -457,4 +460,250 @@ TEST_CASE("TheNonlocalLawNeedsTheParticleDiameter", "[sheared][nonlocal]") {
   const auto r = sh::solve(o);
   CHECK(r.status == sh::Status::failed);
   CHECK(r.message.find("particle_diameter_m") != std::string::npos);
+}
+
+// The wall-layer law mu_w = smooth_min(mu_c, f(K)) (Wall::lateral, docs/sheared.md section 3).
+
+namespace {
+
+// The piecewise-linear interpolation of (k, f), constant outside: the unsmoothed law.
+double linear_table(const std::vector<double>& k, const std::vector<double>& f, double x) {
+  if (x <= k.front()) return f.front();
+  if (x >= k.back()) return f.back();
+  std::size_t i = 0;
+  while (x > k[i + 1]) ++i;
+  return f[i] + (f[i + 1] - f[i]) * (x - k[i]) / (k[i + 1] - k[i]);
+}
+
+sh::SlipCurve rising_curve() {
+  // 0.2 up to K = 1, rising linearly to 0.4 at K = 2.5 (a provisional shape, not a measurement).
+  return sh::SlipCurve{{1.0, 2.5}, {0.2, 0.4}};
+}
+
+}  // namespace
+
+TEST_CASE("TheWallLayerCurveIsTheTableAwayFromItsKinksAndSmoothAtThem", "[sheared][wall-law]") {
+  namespace d = sh::detail;
+  const d::Curve c{{0.5, 1.0, 2.5, 3.0}, {0.3, 0.2, 0.4, 0.4}};
+  const double w = 0.05;
+  double slope_sum = 0.0;
+  for (std::size_t i = 0; i + 1 < c.k.size(); ++i)
+    slope_sum += std::abs((c.f[i + 1] - c.f[i]) / (c.k[i + 1] - c.k[i]));
+  // Away from the kinks: within sum |m| w^2 / (4 d) of the linear table, d the distance to the
+  // nearest kink; held constant (to the same bound) far outside the table.
+  for (double x : {-3.0, 0.0, 0.3, 0.75, 1.4, 1.75, 2.2, 2.75, 4.0, 40.0}) {
+    double dist = 1e300;
+    for (double k : c.k) dist = std::min(dist, std::abs(x - k));
+    INFO("K = " << x);
+    CHECK(std::abs(d::curve_value(c, x, w) - linear_table(c.k, c.f, x)) <=
+          slope_sum * w * w / (4 * dist) + 1e-15);
+  }
+  // At a kink: the rounding is (m_i - m_{i-1}) w / 2 (m the slopes either side), plus the other
+  // kinks' tails (the nearest 0.5 away).
+  CHECK(std::abs(d::curve_value(c, 1.0, w) - (0.2 + (0.4 / 3.0 + 0.2) * w / 2)) <=
+        slope_sum * w * w / (4 * 0.5));
+  // C1: the dual derivative against a central difference, at and next to every kink.
+  for (double k : c.k)
+    for (double x : {k - 0.01, k, k + 0.01}) {
+      d::Dual<1> kk(x);
+      kk.d[0] = 1.0;
+      const double exact = d::curve_value(c, kk, w).d[0];
+      const double fd = (d::curve_value(c, x + 1e-6, w) - d::curve_value(c, x - 1e-6, w)) / 2e-6;
+      CHECK(exact == Approx(fd).margin(1e-7));
+    }
+  // The derivative is continuous across a kink: its jump over +-1e-4 is O(1e-4 / w).
+  auto slope = [&](double x) {
+    d::Dual<1> kk(x);
+    kk.d[0] = 1.0;
+    return d::curve_value(c, kk, w).d[0];
+  };
+  CHECK(std::abs(slope(1.0 + 1e-4) - slope(1.0 - 1e-4)) < 1e-2);
+  // One point: a constant.
+  const d::Curve one{{1.0}, {0.25}};
+  CHECK(d::curve_value(one, 7.0, w) == 0.25);
+  // The smooth minimum: below min(a, b) by w / 2 where they are equal, by w^2 / (4 |a - b|) away.
+  const double wm = 0.01;
+  CHECK(d::smooth_min(0.5, 0.5, wm) == Approx(0.5 - wm / 2).epsilon(1e-12));
+  for (double b : {0.1, 0.3, 0.45, 0.55, 0.8}) {
+    const double m = d::smooth_min(0.5, b, wm);
+    CHECK(m <= std::min(0.5, b));
+    CHECK(std::min(0.5, b) - m <= wm * wm / (4 * std::abs(0.5 - b)) + 1e-15);
+  }
+}
+
+TEST_CASE("KAtTheWallIsTheLateralStressRatioOfTheStressField", "[sheared][wall-law]") {
+  // A Newtonian field (tau = 2 D, eta = 1) of W = a zeta (a = -0.6, so that K spans the
+  // curve's kinks and its crossing of the contact friction), u_r = u_n = 0, P = 1: at the barrel
+  // (r = 1, n = e_r) D_rr = 0 so sigma_nn = 1, and with D_tt = -h a, D_zz = h a,
+  // D_tz = a (h^2 - 1) / 2 and the slip s = (0, 1 + a zeta, -h a zeta) (the barrel moves at
+  // -e_theta), s_hat = s / sqrt(|s|^2 + delta^2):
+  //   K = 1 - 2 (s_t^2 D_tt + 2 s_t s_z D_tz + s_z^2 D_zz),   p = e_r x s_hat = (0, -s_z, s_t),
+  //   K_perp = 1 - 2 (s_z^2 D_tt - 2 s_t s_z D_tz + s_t^2 D_zz)   (s_t, s_z those of s_hat),
+  // and mu_w = smooth_min(0.5, f(K)), the friction traction mu_w P_n |s_hat|.
+  namespace d = sh::detail;
+  d::Mesh m;
+  m.nr = 2;
+  m.nz = 3;
+  m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
+  m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
+  const double h = 4.0 / (2 * kPi), a = -0.6;
+  d::WallSpec walls[4] = {{0.0, false, {}}, {0.5, false, {}}, {0.0, false, {}}, {0.0, false, {}}};
+  walls[1].lateral = d::Curve{{0.5, 1.0, 1.6}, {0.1, 0.25, 0.7}};
+  const d::Problem p(m, h, walls, 4.0);
+  d::Law law;
+  law.newtonian = true;
+  law.eta = 1.0;
+  law.delta = 0.05;
+  std::vector<double> x(p.size(), 0.0);
+  for (int j = 0; j < m.vz(); ++j)
+    for (int i = 0; i < m.vr(); ++i) x[p.velocity_dof(i, j, 1)] = a * m.node_z(j);
+  for (int j = 0; j < m.pz(); ++j)
+    for (int i = 0; i < m.pr(); ++i) x[p.pressure_dof(i, j)] = 1.0;
+  p.apply_dirichlet(x);
+  const auto t = p.wall_terms(x, law);
+  const double dtt = -h * a, dzz = h * a, dtz = 0.5 * a * (h * h - 1.0);
+  int barrel_points = 0;
+  double kmin = 1e300, kmax = -1e300;
+  for (const auto& w : t.points) {
+    if (w.wall != static_cast<int>(d::Side::barrel)) continue;
+    ++barrel_points;
+    const double st0 = 1.0 + a * w.zeta_m, sz0 = -h * a * w.zeta_m;
+    const double nrm = std::sqrt(st0 * st0 + sz0 * sz0 + law.delta * law.delta);
+    const double st = st0 / nrm, sz = sz0 / nrm;
+    // sigma_nn enters as its smooth positive part (1 + sqrt(1 + f^2)) / 2, f = p_floor.
+    const double pn_pos = 0.5 * (1.0 + std::sqrt(1.0 + law.p_floor * law.p_floor));
+    const double k = (1.0 - 2.0 * (st * st * dtt + 2 * st * sz * dtz + sz * sz * dzz)) / pn_pos;
+    const double kp = (1.0 - 2.0 * (sz * sz * dtt - 2 * st * sz * dtz + st * st * dzz)) / pn_pos;
+    INFO("zeta " << w.zeta_m);
+    CHECK(w.normal_stress == Approx(1.0).epsilon(1e-12));
+    CHECK(w.k == Approx(k).epsilon(1e-10));
+    CHECK(w.k_perp == Approx(kp).epsilon(1e-10));
+    const double mu = d::smooth_min(0.5, d::curve_value(walls[1].lateral, k, 0.05), 0.01);
+    CHECK(w.friction == Approx(mu).epsilon(1e-10));
+    CHECK(w.shear_stress == Approx(mu * pn_pos * std::hypot(st, sz)).epsilon(1e-10));
+    kmin = std::min(kmin, k);
+    kmax = std::max(kmax, k);
+  }
+  CHECK(barrel_points == 9);
+  // The state spans the table's kinks and both sides of the minimum with the contact friction.
+  INFO("K from " << kmin << " to " << kmax);
+  CHECK(kmin < 0.5);
+  CHECK(kmax > 1.6);
+}
+
+TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheWallLayerLaw", "[sheared][wall-law]") {
+  // The random state of the Jacobian test above, with a wall-layer curve on every wall whose K
+  // range at the state's wall points covers its kinks and the crossings of the contact friction.
+  namespace d = sh::detail;
+  d::Mesh m;
+  m.nr = 2;
+  m.nz = 3;
+  m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
+  m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
+  d::WallSpec walls[4] = {{0.3, false, {}}, {0.5, false, {}}, {0.3, false, {}}, {0.3, false, {}}};
+  for (auto& w : walls) w.lateral = d::Curve{{0.8, 1.0, 1.2}, {0.1, 0.25, 0.7}};
+  const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0);
+  d::Law law;
+  law.mu_s = 0.38;
+  law.mu_2 = 0.6;
+  law.i_scale = 0.05;
+  law.eps = 0.05;
+  law.delta = 0.05;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<double> x(p.size());
+  for (int k = 0; k < p.size(); ++k) x[k] = p.is_pressure(k) ? 1.0 + u(rng) : u(rng);
+  p.apply_dirichlet(x);
+  const auto t = p.wall_terms(x, law);
+  int below = 0, between = 0, above = 0, capped = 0;
+  for (const auto& w : t.points) {
+    below += w.k < 0.8;
+    between += w.k > 0.8 && w.k < 1.2;
+    above += w.k > 1.2;
+    const double contact = w.wall == static_cast<int>(d::Side::barrel) ? 0.5 : 0.3;
+    capped += w.friction > contact - 0.01;
+  }
+  INFO(below << " below, " << between << " inside, " << above << " above the table; " << capped
+             << " at the contact friction");
+  CHECK(below > 0);
+  CHECK(between > 0);
+  CHECK(above > 0);
+  CHECK(capped > 0);
+  const JacobianCheck j = check_jacobian(p, x, law);
+  CHECK(j.worst < 1e-7 * j.scale);
+}
+
+TEST_CASE("AConstantWallLayerCurveIsCoulombAtTheSmoothMinimum", "[sheared][wall-law]") {
+  // f(K) = 0.3 on the 0.5 barrel and 0.2 on the 0.3 screw is Coulomb at smooth_min(mu_c, f) =
+  // (mu_c + f - sqrt((mu_c - f)^2 + w^2)) / 2, w = 0.01: the same solution as the law off with
+  // those coefficients, and the exact power relation holds.
+  auto with_law = campaign(2.0, 0.5, 0.3, 0.38);
+  with_law.barrel.lateral = sh::SlipCurve{{1.0}, {0.3}};
+  with_law.shaft.lateral = sh::SlipCurve{{1.0}, {0.2}};
+  with_law.flight.lateral = sh::SlipCurve{{1.0}, {0.2}};
+  auto smin = [](double a, double b) {
+    return 0.5 * (a + b - std::sqrt((a - b) * (a - b) + 1e-4));
+  };
+  auto coulomb = campaign(2.0, smin(0.5, 0.3), smin(0.3, 0.2), 0.38);
+  const auto r1 = sh::solve(with_law), r0 = sh::solve(coulomb);
+  INFO(r1.message << " / " << r0.message);
+  REQUIRE(r1.status == sh::Status::converged);
+  REQUIRE(r0.status == sh::Status::converged);
+  CHECK(r1.scaled_axial_velocity == Approx(r0.scaled_axial_velocity).epsilon(1e-6));
+  CHECK(r1.phi_b_layer_rad == Approx(r0.phi_b_layer_rad).epsilon(1e-6));
+  CHECK(r1.mobilised_barrel == Approx(r0.mobilised_barrel).epsilon(1e-6));
+  CHECK(r1.mobilised_shaft == Approx(r0.mobilised_shaft).epsilon(1e-6));
+  CHECK(std::abs(r1.barrel_power_term + r1.screw_power_term) <=
+        1e-8 * std::abs(r1.barrel_power_term));
+}
+
+TEST_CASE("AStrongBulkIsStillTheRigidPlugWithTheWallLayerLaw", "[sheared][wall-law]") {
+  // A rigid plug slides at one velocity over the whole barrel, so with a frictionless screw the
+  // barrel friction, whatever its distribution mu_w(K) P_n, can have no component along the helix:
+  // cot(phi_b) = tan(alpha_b), V_a / (omega r_b) = sin(alpha_b) cos(alpha_b) still.
+  for (double x : {1.0, 3.0}) {
+    auto o = campaign(x, 0.5, 0.0, 20.0);
+    o.barrel.lateral = rising_curve();
+    o.rate_regularisation = 1e-3;
+    o.slip_regularisation = 1e-3;
+    const auto r = sh::solve(o);
+    INFO("p/d " << x << ": " << r.message);
+    REQUIRE(r.status == sh::Status::converged);
+    const double a = barrel_helix(o);
+    CHECK(r.scaled_axial_velocity == Approx(std::sin(a) * std::cos(a)).epsilon(1e-4));
+    CHECK(1.0 / std::tan(r.phi_b_wall_rad) == Approx(std::tan(a)).epsilon(1e-4));
+    // The law is active: the barrel mobilises the curve's 0.2 - 0.4, not the contact 0.5.
+    CHECK(r.mobilised_barrel < 0.45);
+  }
+}
+
+TEST_CASE("TheDischargeConvergesUnderMeshRefinementWithTheWallLayerLaw", "[sheared][wall-law]") {
+  // As the mesh test above, with the provisional rising curve on every wall.
+  double va[3];
+  for (int level = 0; level < 3; ++level) {
+    auto o = campaign(2.0, 0.5, 0.3, 0.38);
+    o.barrel.lateral = o.shaft.lateral = o.flight.lateral = rising_curve();
+    o.cells_r = 2 << level;
+    o.cells_zeta = 4 << level;
+    const auto r = sh::solve(o);
+    INFO(r.message);
+    REQUIRE(r.status == sh::Status::converged);
+    va[level] = r.scaled_axial_velocity;
+  }
+  const double d1 = std::abs(va[1] - va[0]), d2 = std::abs(va[2] - va[1]);
+  const double order = std::log2(d1 / d2);
+  INFO("V_a " << va[0] << " " << va[1] << " " << va[2] << " order " << order);
+  CHECK(order > 0.7);
+  CHECK(d2 / (std::pow(2.0, order) - 1.0) < 0.02 * va[2]);
+}
+
+TEST_CASE("ABadWallLayerCurveIsAFailedStatusNamingTheRule", "[sheared][wall-law]") {
+  auto o = campaign(2.0, 0.5, 0.3, 0.38);
+  o.barrel.lateral = sh::SlipCurve{{1.0, 2.0}, {0.2}};
+  CHECK(sh::validate(o).find("barrel.lateral") != std::string::npos);
+  o.barrel.lateral = sh::SlipCurve{{1.0, 1.0}, {0.2, 0.3}};
+  CHECK(sh::validate(o).find("strictly increasing") != std::string::npos);
+  o.barrel.lateral = sh::SlipCurve{};
+  o.flight.lateral = sh::SlipCurve{{1.0}, {-0.1}};
+  CHECK(sh::validate(o).find("flight.lateral.slip_limit") != std::string::npos);
 }

@@ -18,9 +18,20 @@ struct Material {
 // [material] mu_s, mu_2, I_0, particle_diameter: the bulk rheology for model.kinematics =
 // "sheared" (docs/sheared.md), mu(I) = mu_s + (mu_2 - mu_s) / (1 + I_0 / I). Unset: looked up in
 // cases/rheology.toml by the [dem] particle parameters.
+// A wall layer's slip limit f (wall shear / wall normal stress) against the lateral stress ratio K
+// at the wall (docs/sheared.md section 3): (ratio_i, slip_limit_i), ratio strictly increasing,
+// linear between, constant outside. Empty: no wall-layer law.
+struct SlipLimitCurve {
+  std::vector<double> ratio, slip_limit;
+  bool empty() const { return ratio.empty(); }
+};
+
 struct MaterialRheology {
   std::optional<double> mu_s, mu_2, inertial_i0;
   std::optional<double> particle_diameter_m;  // d_p for the inertial number (else dem's)
+  // [material] wall_lateral_slip_limit (every wall) and barrel_, shaft_, flight_lateral_slip_limit
+  // (that wall): [[K, f], ...] for model.wall_law = "layer".
+  SlipLimitCurve wall_lateral, barrel_lateral, shaft_lateral, flight_lateral;
 };
 
 // Coulomb coefficients of the material on each surface (for the DEM: particle-wall contact
@@ -69,6 +80,10 @@ struct BulkRheology {
   double mu_s = 0.0, mu_2 = 0.0, inertial_i0 = 1.0;
   double particle_diameter_m = 0.0;  // d_p for the inertial number (0: quasi-static)
   std::string source;                // "[material]" or "<table file>: <entry name>"
+  // model.wall_law = "layer": each wall's curve (empty: Coulomb at its contact friction) and
+  // where the curves came from.
+  SlipLimitCurve barrel_lateral, shaft_lateral, flight_lateral;
+  std::string wall_source;
 };
 
 struct ModelOptions {
@@ -87,6 +102,9 @@ struct ModelOptions {
   // kinematics = sheared: the amplitude A of the nonlocal granular fluidity (cooperativity length
   // A d_p / sqrt|mu - mu_s|); 0 = the local law (docs/sheared.md).
   double nonlocal_amplitude = 0.0;
+  // kinematics = sheared, [model] wall_law: false ("contact"): Coulomb walls at the [friction]
+  // coefficients; true ("layer"): the wall-layer law mu_w = min(contact, f(K)) (docs/sheared.md).
+  bool wall_layer_law = false;
 };
 
 // A piecewise-linear profile value(z): table of (z_m, value) pairs, z increasing.

@@ -51,9 +51,23 @@ enum class WallLaw {
   no_slip,  // the material moves with the wall (a test limit)
 };
 
+// A wall layer's slip limit (wall shear / wall normal stress at steady slip) against a stress
+// ratio: the piecewise-linear curve through (ratio_i, slip_limit_i), ratio strictly increasing,
+// held at its end values outside, its kinks rounded (Options::wall_ratio_width). One point: a
+// constant. Empty: no wall-layer law.
+struct SlipCurve {
+  std::vector<double> ratio, slip_limit;
+  bool empty() const { return ratio.empty(); }
+};
+
 struct Wall {
-  double friction = 0.0;  // mu_w >= 0, the Coulomb limit |t_tangential| <= mu_w P_n
+  double friction = 0.0;  // mu_c >= 0, the Coulomb limit |t_tangential| <= mu_w P_n
   WallLaw law = WallLaw::coulomb;
+  // The wall-layer law (coulomb walls with friction > 0): mu_w = smooth min(friction, f(K)) at
+  // every wall point, K = sigma_ss / sigma_nn the lateral stress ratio along the slip direction s
+  // of the compressive stress sigma = P I - tau (n the wall normal); docs/sheared.md section 3.
+  // Empty: mu_w = friction.
+  SlipCurve lateral;
 };
 
 struct Options {
@@ -70,9 +84,9 @@ struct Options {
   // to a fixed point from the quasi-static solution.
   bool pressure_scale_from_flow = false;
 
-  Wall barrel{0.5};
-  Wall shaft{0.0};
-  Wall flight{0.0};  // both flight faces
+  Wall barrel{0.5, WallLaw::coulomb, {}};
+  Wall shaft{0.0, WallLaw::coulomb, {}};
+  Wall flight{0.0, WallLaw::coulomb, {}};  // both flight faces
 
   Rheology rheology = Rheology::mu_i;
   double mu_s = 0.38;        // quasi-static bulk friction
@@ -98,6 +112,11 @@ struct Options {
   // campaign grid; below about 1.1e-2 Newton stalls at p/d 2 with screw friction 0.3).
   double rate_regularisation = 2e-2;
   double slip_regularisation = 2e-2;
+  // The wall-layer law's smoothing (Newton needs it C1): the kinks of f(K) rounded over
+  // wall_ratio_width in K, the minimum with the contact friction over wall_min_width in friction
+  // (the smooth value lies below min(mu_c, f) by wall_min_width / 2 where the two are equal).
+  double wall_ratio_width = 0.05;
+  double wall_min_width = 0.01;
   double start_mu = 5.0;           // continuation starts from this bulk friction (strong bulk)
   int max_newton_iterations = 40;  // per continuation step
   int max_steps = 60;              // continuation steps in all
@@ -146,6 +165,23 @@ struct Result {
   double mobilised_leading = 0.0, mobilised_trailing = 0.0;
   // Mean normal stress per wall (area weighted), scaled by the mean barrel normal stress.
   double mean_pressure_shaft = 0.0, mean_pressure_leading = 0.0, mean_pressure_trailing = 0.0;
+  // Per wall, normal-force weighted means of the lateral stress ratios at the wall points,
+  // K = sigma_ss / sigma_nn (s the slip direction) and K_perp = sigma_pp / sigma_nn (p = n x s),
+  // sigma = P I - tau compressive positive. Barrel, shaft, leading, trailing.
+  double mean_k_barrel = 0.0, mean_k_shaft = 0.0, mean_k_leading = 0.0, mean_k_trailing = 0.0;
+  double mean_k_perp_barrel = 0.0, mean_k_perp_shaft = 0.0;
+  double mean_k_perp_leading = 0.0, mean_k_perp_trailing = 0.0;
+  // Every wall quadrature point (3 per element edge), for profiles along the walls.
+  struct WallPoint {
+    int wall = 0;  // 0 shaft, 1 barrel, 2 leading flight, 3 trailing flight
+    double r_m = 0.0, zeta_m = 0.0;
+    double area_m2 = 0.0;          // quadrature weight of the wall area, per radian of theta
+    double normal_stress = 0.0;    // P_n, scaled by the mean barrel normal stress (not clipped)
+    double shear_stress = 0.0;     // |friction traction|, same scale
+    double friction = 0.0;         // mu_w of the wall law at the point
+    double k = 0.0, k_perp = 0.0;  // sigma_ss / sigma_nn, sigma_pp / sigma_nn
+  };
+  std::vector<WallPoint> wall_points;
 
   // Radial profiles at the velocity nodes, averaged over zeta, lab frame.
   std::vector<double> r_m, v_theta_m_s, v_z_m_s, v_r_m_s;
