@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,23 @@ double cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+// FNV-1a over the bits of every position, velocity and angular velocity (index order): equal
+// hashes mean bit-identical states, so a change that should not alter results can be checked.
+unsigned long long state_hash(const System& s) {
+  unsigned long long h = 1469598103934665603ull;
+  auto mix = [&](const double* x) {
+    unsigned char b[3 * sizeof(double)];
+    std::memcpy(b, x, sizeof b);
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+  };
+  for (int i = 0; i < s.size(); ++i) {
+    mix(s.pos(i));
+    mix(s.vel(i));
+    mix(s.omega(i));
+  }
+  return h;
+}
+
 long peak_rss_kb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -71,9 +89,9 @@ int main(int argc, char** argv) {
                              {"D16 p/D 10.7", 16, 5.5, 10.7},
                              {"D38 p/D 5.2", 38, 13, 5.2},
                              {"D66 p/D 5.2", 66, 22.6, 5.2}};
-  std::printf("%-13s %-9s %-3s %-11s %-11s %-11s %-6s %-9s %-8s %-10s %-8s\n", "case", "particles",
-              "thr", "p-steps/s", "per core", "per CPU-s", "2T/1T", "entries/p", "rebuilds",
-              "bytes/part", "RSS MB");
+  std::printf("%-13s %-9s %-3s %-11s %-11s %-11s %-6s %-9s %-8s %-10s %-8s %s\n", "case",
+              "particles", "thr", "p-steps/s", "per core", "per CPU-s", "2T/1T", "entries/p",
+              "rebuilds", "bytes/part", "RSS MB", "state hash");
   for (int which = first; which < std::min(sizes, 4); ++which) {
     const Config& g = configs[which];
     const CaseSpec c = bench_case(g);
@@ -127,10 +145,11 @@ int main(int argc, char** argv) {
       const double work = static_cast<double>(timed) * t.size();
       const double rate = work / sec;
       if (threads == 1) rate1 = rate;
-      std::printf("%-13s %-9d %-3d %-11.4g %-11.4g %-11.4g %-6.3g %-9.3g %-8lld %-10.0f %-8.1f\n",
-                  g.label, t.size(), threads, rate, rate / threads, work / cpu, rate / rate1,
-                  static_cast<double>(t.list_entries()) / t.size(), t.rebuilds() - r0,
-                  static_cast<double>(t.memory_bytes()) / t.size(), peak_rss_kb() / 1024.0);
+      std::printf(
+          "%-13s %-9d %-3d %-11.4g %-11.4g %-11.4g %-6.3g %-9.3g %-8lld %-10.0f %-8.1f %016llx\n",
+          g.label, t.size(), threads, rate, rate / threads, work / cpu, rate / rate1,
+          static_cast<double>(t.list_entries()) / t.size(), t.rebuilds() - r0,
+          static_cast<double>(t.memory_bytes()) / t.size(), peak_rss_kb() / 1024.0, state_hash(t));
       std::fflush(stdout);
     }
   }

@@ -217,6 +217,11 @@ void System::sync(int T) {
 }
 
 void System::prepare() {
+  // The per-slot arrays grew by insertion (capacity up to twice the size): trimmed once here.
+  for (auto* v : {&pos_, &vel_, &omg_, &force_, &base_radius_, &mass_, &wall_shear_})
+    v->shrink_to_fit();
+  id_.shrink_to_fit();
+  slot_.shrink_to_fit();
   const double p = cfg_.walls.pitch_m;
   double rmax = cfg_.max_radius_m;
   for (double r : base_radius_) rmax = std::max(rmax, r);
@@ -339,10 +344,7 @@ void System::sort_slots() {
     }
   }
   for (int i = 0; i < n_; ++i) carry_start_[i + 1] += carry_start_[i];
-  if (carry_j_.size() < total) {
-    carry_j_.resize(total);
-    carry_xi_.resize(3 * total);
-  }
+  size_carry(total, true);
   // The fill cursor of each owner: particle_cell_ (recomputed by build_cells() after the sort).
   int* fill = particle_cell_.data();
   std::copy(carry_start_.begin(), carry_start_.end() - 1, fill);
@@ -364,6 +366,15 @@ void System::sort_slots() {
   sort_step_ = steps_;
 }
 
+// Sizes the carried-history arrays for m entries: an eighth above when they grow, trimmed (trim)
+// when they are a quarter above. The old contents are not kept.
+void System::size_carry(std::size_t m, bool trim) {
+  if (carry_j_.size() >= m && !(trim && carry_j_.size() > m + m / 4 + 64)) return;
+  const std::size_t cap = m + m / 8 + 64;
+  std::vector<int>(cap).swap(carry_j_);
+  std::vector<double>(3 * cap).swap(carry_xi_);
+}
+
 // The list rebuild, run by every thread (barriers inside): cells (thread 0), counts, offsets
 // (thread 0), entries with their carried histories.
 void System::build_list(int tid, int T) {
@@ -372,18 +383,20 @@ void System::build_list(int tid, int T) {
     if (sort) {
       sort_slots();
     } else {
-      // Carry the nonzero histories by slot (no reorder: owners stay).
+      // Carry the nonzero histories by slot (no reorder: owners stay): counted, then copied.
       const int used = start_.empty() ? 0 : start_[n_];
+      std::size_t total = 0;
+      for (int k = 0; k < used; ++k) {
+        const double* h = &shear_[3 * static_cast<std::size_t>(k)];
+        total += h[0] != 0 || h[1] != 0 || h[2] != 0;
+      }
+      size_carry(total, false);
       carry_start_[0] = 0;
       std::size_t m = 0;
       for (int a = 0; a < n_; ++a) {
         for (int k = used > 0 ? start_[a] : 0; k < (used > 0 ? start_[a + 1] : 0); ++k) {
           const double* h = &shear_[3 * static_cast<std::size_t>(k)];
           if (h[0] == 0 && h[1] == 0 && h[2] == 0) continue;
-          if (m >= carry_j_.size()) {
-            carry_j_.resize(m + m / 4 + 64);
-            carry_xi_.resize(3 * carry_j_.size());
-          }
           carry_j_[m] = nbr_[k];
           carry_xi_[3 * m] = h[0];
           carry_xi_[3 * m + 1] = h[1];
@@ -439,11 +452,14 @@ void System::build_list(int tid, int T) {
   if (tid == 0) {
     start_[0] = 0;
     for (int i = 0; i < n_; ++i) start_[i + 1] += start_[i];
+    // Capacity: an eighth above the entries (grown when they outgrow it; trimmed at a reorder
+    // when it is a quarter above, after the fill's peak). The old contents are not needed.
     const std::size_t total = static_cast<std::size_t>(start_[n_]);
-    if (nbr_.size() < total) {
-      const std::size_t cap = total + total / 4 + 16;
-      nbr_.resize(cap);
-      shear_.resize(3 * cap);
+    const bool trim = sort_step_ == steps_;
+    if (nbr_.size() < total || (trim && nbr_.size() > total + total / 4 + 64)) {
+      const std::size_t cap = total + total / 8 + 64;
+      std::vector<int>(cap).swap(nbr_);
+      std::vector<double>(3 * cap).swap(shear_);
     }
   }
   sync(T);

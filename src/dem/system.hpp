@@ -22,9 +22,10 @@
 // the pair forces of their lists into its own buffer (thread 0 into the force array; the partner
 // may be in any later range), and after the barrier sums the buffers of its range in thread order
 // and adds walls and gravity. The same thread count therefore gives bit-identical results. After
-// prepare(), step() allocates nothing unless the neighbour list outgrows its capacity (then it
-// grows by a quarter), a recording step holds more contacts than any before, or the storage is
-// reordered (its temporaries, every kSortEvery steps or more).
+// prepare(), step() allocates nothing unless the neighbour list or the carried histories outgrow
+// their capacity (then they grow to an eighth above their size), a recording step holds more
+// contacts than any before, or the storage is reordered (then the list and the carried histories
+// are trimmed if more than a quarter above their size: after the fill's peak).
 
 #include <cstddef>
 #include <cstdint>
@@ -150,6 +151,7 @@ class System {
   // One step's work for thread tid of T (all threads run it; barriers inside).
   void work(int tid, int T, bool kick_drift, bool force_rebuild, bool record);
   void sort_slots();
+  void size_carry(std::size_t m, bool trim);
   void build_cells();
   void build_list(int tid, int T);
   void pair_forces(int tid, int T, bool record);
