@@ -389,16 +389,19 @@ std::string rheology_toml(const CaseSpec& c, const Protocol& p, const Summary& s
         for (std::size_t q = 0; q < ser.size(); ++q) o << (q ? ", " : "") << g(get(*ser[q]));
         o << "]\n";
       };
-      o << "# imposed " << (dir == Lateral::slip ? "sigma_xx" : "sigma_zz")
-        << " / P, the measured ratios to the wall normal stress, the slip limit\n";
-      arr("ratio", [](const LateralSummary& l) { return l.target; });
-      arr("ratio_measured", [](const LateralSummary& l) {
+      o << "# per imposed " << (dir == Lateral::slip ? "sigma_xx" : "sigma_zz")
+        << " / P (ratio_imposed): the measured ratio to the wall normal stress (ratio; not\n"
+           "# always the imposed one, nor always increasing: the bulk creeps), the other lateral\n"
+           "# ratio, the slip limit, the wall layer's speed / V and ln(L_end / L_start) of the "
+           "period\n";
+      arr("ratio_imposed", [](const LateralSummary& l) { return l.target; });
+      arr("ratio", [](const LateralSummary& l) {
         return l.lateral == Lateral::slip ? l.slip_ratio : l.transverse_ratio;
       });
-      arr("ratio_measured_se", [](const LateralSummary& l) {
+      arr("ratio_se", [](const LateralSummary& l) {
         return l.lateral == Lateral::slip ? l.slip_ratio_se : l.transverse_ratio_se;
       });
-      arr("other_ratio_measured", [](const LateralSummary& l) {
+      arr("other_ratio", [](const LateralSummary& l) {
         return l.lateral == Lateral::slip ? l.transverse_ratio : l.slip_ratio;
       });
       arr("slip_limit", [](const LateralSummary& l) { return l.slip_limit; });

@@ -97,9 +97,9 @@ TEST_CASE("screwflow rheometry --wall-lateral-ratios writes the lateral series",
   CHECK(r.out.find("transverse K imposed 0.8") != std::string::npos);
   const std::string toml = slurp((dir / "rheology.toml").string());
   for (const char* key : {"natural_lateral_ratio = ", "natural_transverse_ratio_se = ",
-                          "transverse_ratio = [0.8, 1.2]", "transverse_slip_limit = [",
-                          "transverse_slip_limit_se = [", "transverse_stiffness_number = 400",
-                          "wall_stiffness_number = 400"})
+                          "transverse_ratio_imposed = [0.8, 1.2]", "transverse_ratio = [",
+                          "transverse_slip_limit = [", "transverse_slip_limit_se = [",
+                          "transverse_stiffness_number = 400", "wall_stiffness_number = 400"})
     CHECK(toml.find(key) != std::string::npos);
   CHECK(toml.find("lateral_ratio = [") == std::string::npos);  // no slip-direction series
   // P = k_n / (kappa d_p), k_n = 1e4 m g / d_p of the case's d_p = 1 mm, rho_p = 2500 kg/m^3.
