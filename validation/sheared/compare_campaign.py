@@ -8,7 +8,9 @@ validation/campaign/pd*_mu*/case.toml without gravity, the case exactly as the c
 bulk rheology comes from the rheology table by its [dem] particles), and tabulates V_a / (omega r_b)
 and phi_b against the DEM's summary.json with the DEM's standard error. The pre-registered rule
 (validation/campaign/datasets.toml, [sheared]) is checked per case: |model - DEM| <= max(tolerance *
-DEM, 2 standard errors); the hidden check's max(5 %, 0.006) is shown as well.
+DEM, 2 standard errors); the hidden check's max(5 %, 0.006) is shown as well. With
+`--set model.wall_law=layer` the walls take the wall-layer law (docs/sheared.md section 3) from the table
+(or from [material] curve keys given by --set); the last lines say which walls used it.
 """
 import glob
 import json
@@ -72,6 +74,16 @@ def main():
         print(f"bulk: mu_s {r.get('mu_s')}, mu_2 {r.get('mu_2')}, I_0 {r.get('I_0')}, "
               f"pressure scale {r.get('pressure_scale_pa')} Pa (0: quasi-static), from "
               f"{os.path.basename(str(r.get('source', '')).split(':')[0])}")
+        # The walls as solve reports them ("walls: contact friction" or "walls: layer law from
+        # TABLE: ENTRY (walls using it); contact friction: ..."), per case when they differ.
+        walls = {}
+        for name, _, m, _ in rows:
+            msg = m.get("message", "")
+            w = msg.split("walls: ", 1)[1].rsplit(": ", 1)[0] if "walls: " in msg else "?"
+            w = w.replace(os.path.dirname(str(r.get("source", "")).split(":")[0]) + "/", "")
+            walls.setdefault(w, []).append(name)
+        for w, names in walls.items():
+            print(f"walls: {w}" + ("" if len(walls) == 1 else f" ({', '.join(names)})"))
 
 
 if __name__ == "__main__":
