@@ -10,8 +10,12 @@
 // time, per core (wall rate / threads), per CPU-second of the process (all threads, spinning
 // included: on a loaded machine the rate of the core the thread got), neighbour-list entries and
 // rebuilds, the arrays' bytes per particle (System::memory_bytes) and the peak RSS.
+// With more than one thread a step runs on the team or on one thread as timing says (TeamMode::
+// adaptive, the default); "solo %" is the share of probe cycles that chose one thread. A thread
+// count followed by t forces the team (TeamMode::team), for comparison on a loaded machine.
 //   usage: bench_dem [timed_steps (0: ~6e6 / N, at least 100) [skin / d_p (0.25) [sizes (3: 3k,
-//   30k, 200k; 4 adds 1M) [first size (0) [thread counts timed (12: 1 then 2; 1: one only)]]]]]
+//   30k, 200k; 4 adds 1M) [first size (0) [thread counts timed (12: 1 then 2; 1: one only; 12t2:
+//   1, 2 forced on the team, 2 adaptive)]]]]]
 
 #include <sys/resource.h>
 
@@ -89,9 +93,9 @@ int main(int argc, char** argv) {
                              {"D16 p/D 10.7", 16, 5.5, 10.7},
                              {"D38 p/D 5.2", 38, 13, 5.2},
                              {"D66 p/D 5.2", 66, 22.6, 5.2}};
-  std::printf("%-13s %-9s %-3s %-11s %-11s %-11s %-6s %-9s %-8s %-10s %-8s %s\n", "case",
-              "particles", "thr", "p-steps/s", "per core", "per CPU-s", "2T/1T", "entries/p",
-              "rebuilds", "bytes/part", "RSS MB", "state hash");
+  std::printf("%-13s %-9s %-3s %-11s %-11s %-11s %-6s %-9s %-8s %-10s %-8s %-7s %s\n", "case",
+              "particles", "thr", "p-steps/s", "per core", "per CPU-s", "xT/1T", "entries/p",
+              "rebuilds", "bytes/part", "RSS MB", "solo %", "state hash");
   for (int which = first; which < std::min(sizes, 4); ++which) {
     const Config& g = configs[which];
     const CaseSpec c = bench_case(g);
@@ -129,12 +133,14 @@ int main(int argc, char** argv) {
     for (int q = 0; q < warm; ++q) s.step(q == warm - 1);
     const int timed = timed_arg > 0 ? timed_arg : std::max(100, static_cast<int>(6e6 / s.size()));
     double rate1 = 0;
-    for (const char tc : thread_list) {
-      const int threads = tc - '0';
+    for (std::size_t at = 0; at < thread_list.size(); ++at) {
+      const int threads = thread_list[at] - '0';
       if (threads < 1 || threads > 9) continue;
-      // No copy (it would double the memory): the 2-thread run continues from the 1-thread one.
+      const bool forced = at + 1 < thread_list.size() && thread_list[at + 1] == 't';
+      // No copy (it would double the memory): each run continues from the one before.
       System& t = s;
       t.set_threads(threads);
+      t.set_team_mode(forced ? TeamMode::team : TeamMode::adaptive);
       const long long r0 = t.rebuilds();
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = cpu_seconds();
@@ -145,11 +151,18 @@ int main(int argc, char** argv) {
       const double work = static_cast<double>(timed) * t.size();
       const double rate = work / sec;
       if (threads == 1) rate1 = rate;
+      const TeamChooser& ch = t.team_chooser();
+      const std::string solo = threads == 1 || forced || ch.decisions() == 0
+                                   ? "-"
+                                   : std::to_string(100 * ch.solo_decisions() / ch.decisions());
+      const std::string thr = std::to_string(threads) + (forced ? "t" : "");
       std::printf(
-          "%-13s %-9d %-3d %-11.4g %-11.4g %-11.4g %-6.3g %-9.3g %-8lld %-10.0f %-8.1f %016llx\n",
-          g.label, t.size(), threads, rate, rate / threads, work / cpu, rate / rate1,
+          "%-13s %-9d %-3s %-11.4g %-11.4g %-11.4g %-6.3g %-9.3g %-8lld %-10.0f %-8.1f %-7s "
+          "%016llx\n",
+          g.label, t.size(), thr.c_str(), rate, rate / threads, work / cpu, rate / rate1,
           static_cast<double>(t.list_entries()) / t.size(), t.rebuilds() - r0,
-          static_cast<double>(t.memory_bytes()) / t.size(), peak_rss_kb() / 1024.0, state_hash(t));
+          static_cast<double>(t.memory_bytes()) / t.size(), peak_rss_kb() / 1024.0, solo.c_str(),
+          state_hash(t));
       std::fflush(stdout);
     }
   }

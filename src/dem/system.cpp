@@ -216,6 +216,16 @@ void System::sync(int T) {
   if (T > 1) team_.get()->barrier();
 }
 
+template <class F>
+void System::parts(int tid, int T, bool solo, F&& part) {
+  if (solo) {
+    for (int t = 0; t < T; ++t) part(t);
+  } else {
+    part(tid);
+    sync(T);
+  }
+}
+
 void System::prepare() {
   // The per-slot arrays grew by insertion (capacity up to twice the size): trimmed once here.
   for (auto* v : {&pos_, &vel_, &omg_, &force_, &base_radius_, &mass_, &wall_shear_})
@@ -245,7 +255,7 @@ void System::prepare() {
   alloc_thread_arrays();
   prepared_ = true;
   ensure_team();
-  auto f = [&](int tid) { work(tid, threads_, false, true, false); };
+  auto f = [&](int tid) { work(tid, threads_, false, true, false, false); };
   if (team_.get())
     team_.get()->run(f);
   else
@@ -375,10 +385,11 @@ void System::size_carry(std::size_t m, bool trim) {
   std::vector<double>(3 * cap).swap(carry_xi_);
 }
 
-// The list rebuild, run by every thread (barriers inside): cells (thread 0), counts, offsets
-// (thread 0), entries with their carried histories.
-void System::build_list(int tid, int T) {
-  if (tid == 0) {
+// The list rebuild in four phases (parts()): cells (part 0), counts, offsets (part 0), entries
+// with their carried histories.
+void System::build_list(int tid, int T, bool solo) {
+  parts(tid, T, solo, [&](int part) {
+    if (part != 0) return;
     const bool sort = sort_step_ < 0 || steps_ - sort_step_ >= kSortEvery;
     if (sort) {
       sort_slots();
@@ -407,8 +418,7 @@ void System::build_list(int tid, int T) {
       }
     }
     build_cells();
-  }
-  sync(T);
+  });
   const double p = cfg_.walls.pitch_m, halfp = 0.5 * p;
   const double skin = cfg_.skin_m;
   const double* __restrict pos = pos_.data();
@@ -442,14 +452,15 @@ void System::build_list(int tid, int T) {
       }
     }
   };
-  const int i0 = range_[tid], i1 = range_[tid + 1];
-  for (int i = i0; i < i1; ++i) {
-    int k = 0;
-    visit(i, [&](int) { ++k; });
-    start_[i + 1] = k;  // the count; offsets below
-  }
-  sync(T);
-  if (tid == 0) {
+  parts(tid, T, solo, [&](int part) {
+    for (int i = range_[part]; i < range_[part + 1]; ++i) {
+      int k = 0;
+      visit(i, [&](int) { ++k; });
+      start_[i + 1] = k;  // the count; offsets below
+    }
+  });
+  parts(tid, T, solo, [&](int part) {
+    if (part != 0) return;
     start_[0] = 0;
     for (int i = 0; i < n_; ++i) start_[i + 1] += start_[i];
     // Capacity: an eighth above the entries (grown when they outgrow it; trimmed at a reorder
@@ -461,11 +472,20 @@ void System::build_list(int tid, int T) {
       std::vector<int>(cap).swap(nbr_);
       std::vector<double>(3 * cap).swap(shear_);
     }
+  });
+  parts(tid, T, solo, [&](int part) { emit_list(part, visit); });
+  if (tid == 0) {
+    build_scale_ = scale_;
+    ++rebuilds_;
   }
-  sync(T);
+}
+
+// The list entries of part's slots, sorted by partner, with their carried histories.
+template <class Visit>
+void System::emit_list(int part, const Visit& visit) {
   int* __restrict nbr = nbr_.data();
   double* __restrict shear = shear_.data();
-  for (int i = i0; i < i1; ++i) {
+  for (int i = range_[part]; i < range_[part + 1]; ++i) {
     int k = start_[i];
     visit(i, [&](int j) { nbr[k++] = j; });
     // Sort by partner (insertion sort: lists are short).
@@ -498,14 +518,9 @@ void System::build_list(int tid, int T) {
     build_pos_[b + 1] = static_cast<float>(pos_[b + 1]);
     build_pos_[b + 2] = static_cast<float>(pos_[b + 2]);
   }
-  if (tid == 0) {
-    build_scale_ = scale_;
-    ++rebuilds_;
-  }
 }
 
-void System::pair_forces(int tid, int T, bool record) {
-  (void)T;
+void System::pair_forces(int tid, bool record) {
   const bool friction = cfg_.pair.mu > 0 && cfg_.pair.kt > 0;
   if (record)
     friction ? pair_forces_impl<true, true>(tid) : pair_forces_impl<true, false>(tid);
@@ -758,11 +773,34 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
   thread_escaped_[tid] = escaped;
 }
 
-void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool record) {
-  const int i0 = range_[tid], i1 = range_[tid + 1];
-  // Kick and drift (velocity Verlet's first half), and the largest squared displacement since the
-  // list was built. The force array (thread 0's buffer) is zeroed for this thread's slots once
-  // read; other threads write it only after the barrier below.
+void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool record, bool solo) {
+  parts(tid, T, solo, [&](int part) { kick_drift_part(part, kick_drift); });
+  bool rebuild = force_rebuild;
+  if (!rebuild) {
+    // Every thread reaches the same decision from the same numbers.
+    double max2 = 0;
+    for (int t = 0; t < T; ++t) max2 = std::max(max2, thread_disp_[t]);
+    const double growth = std::max(0.0, scale_ - build_scale_) * cfg_.max_radius_m;
+    // Rounding of the single-precision build positions: at most sqrt(3) 2^-24 L, L the largest
+    // coordinate.
+    const double round = 1.7320508075688772 * 0x1.0p-24 * std::max(half_box_, cfg_.walls.pitch_m);
+    rebuild = 2.0 * std::sqrt(max2) + 2.0 * round + 2.0 * growth >= cfg_.skin_m;
+  }
+  if (rebuild) build_list(tid, T, solo);
+  parts(tid, T, solo, [&](int part) { pair_forces(part, record); });
+  // The closing phase: the team's barrier is the dispatch's own (Team::run).
+  if (solo) {
+    for (int t = 0; t < T; ++t) finish_forces(t, T, kick_drift, record);
+  } else {
+    finish_forces(tid, T, kick_drift, record);
+  }
+}
+
+// Kick and drift (velocity Verlet's first half) of part's slots, and the largest squared
+// displacement since the list was built; the force array (part 0's buffer) is zeroed for these
+// slots once read (other parts write it only in the next phase). Without kick: the zeroing only.
+void System::kick_drift_part(int part, bool kick_drift) {
+  const int i0 = range_[part], i1 = range_[part + 1];
   if (kick_drift) {
     const double dt = cfg_.dt_s, half = 0.5 * dt;
     const double p = cfg_.walls.pitch_m, halfp = 0.5 * p;
@@ -790,30 +828,11 @@ void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool reco
       if (dz < -halfp) dz += p;
       max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
     }
-    thread_disp_[tid] = max2;
+    thread_disp_[part] = max2;
   } else {
     std::fill(force_.begin() + 6 * static_cast<std::ptrdiff_t>(i0),
               force_.begin() + 6 * static_cast<std::ptrdiff_t>(i1), 0.0);
   }
-  sync(T);
-  bool rebuild = force_rebuild;
-  if (!rebuild) {
-    // Every thread reaches the same decision from the same numbers.
-    double max2 = 0;
-    for (int t = 0; t < T; ++t) max2 = std::max(max2, thread_disp_[t]);
-    const double growth = std::max(0.0, scale_ - build_scale_) * cfg_.max_radius_m;
-    // Rounding of the single-precision build positions: at most sqrt(3) 2^-24 L, L the largest
-    // coordinate.
-    const double round = 1.7320508075688772 * 0x1.0p-24 * std::max(half_box_, cfg_.walls.pitch_m);
-    rebuild = 2.0 * std::sqrt(max2) + 2.0 * round + 2.0 * growth >= cfg_.skin_m;
-  }
-  if (rebuild) {
-    build_list(tid, T);
-    sync(T);
-  }
-  pair_forces(tid, T, record);
-  sync(T);
-  finish_forces(tid, T, kick_drift, record);
 }
 
 void System::step(bool record) {
@@ -823,11 +842,19 @@ void System::step(bool record) {
   ++steps_;
   // The screw angle of this step's force evaluation counts this step (as before: rotation_steps_
   // is advanced before the forces).
-  auto f = [&](int tid) { work(tid, threads_, true, false, record); };
-  if (team_.get())
+  // The parts on the team or all on this thread (the same results): as chosen by the timings
+  // (TeamChooser) unless set_team_mode() fixed it.
+  const bool solo = !team_.get() || mode_ == TeamMode::solo ||
+                    (mode_ == TeamMode::adaptive && chooser_.solo_next());
+  const auto t0 = std::chrono::steady_clock::now();
+  if (solo) {
+    work(0, threads_, true, false, record, true);
+  } else {
+    auto f = [&](int tid) { work(tid, threads_, true, false, record, false); };
     team_.get()->run(f);
-  else
-    f(0);
+  }
+  if (team_.get() && mode_ == TeamMode::adaptive)
+    chooser_.done(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   diag_.max_overlap_ratio = 0;
   diag_.escaped = 0;
   for (int t = 0; t < threads_; ++t) {
@@ -845,6 +872,7 @@ void System::step(bool record) {
 void System::set_threads(int threads) {
   threads_ = std::max(1, threads);
   cfg_.threads = threads_;
+  chooser_ = TeamChooser();
   alloc_thread_arrays();
   ensure_team();
 }

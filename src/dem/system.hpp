@@ -15,17 +15,21 @@
 // nonzero histories (pairs in contact) are carried over by pair, negated when a reorder swaps the
 // pair's owner (the history of j relative to i is minus that of i relative to j, exactly).
 //
-// Threads: a team of threads-1 workers made by the System (std::thread), one dispatch per step with
-// two barriers and the closing one (three more on a rebuild). Waiting threads spin for some tens of
-// microseconds and then sleep (a condition variable), so that a step never burns a core another
-// process needs. Each thread owns a fixed contiguous range of slots: it integrates them, computes
-// the pair forces of their lists into its own buffer (thread 0 into the force array; the partner
-// may be in any later range), and after the barrier sums the buffers of its range in thread order
-// and adds walls and gravity. The same thread count therefore gives bit-identical results. After
-// prepare(), step() allocates nothing unless the neighbour list or the carried histories outgrow
-// their capacity (then they grow to an eighth above their size), a recording step holds more
-// contacts than any before, or the storage is reordered (then the list and the carried histories
-// are trimmed if more than a quarter above their size: after the fill's peak).
+// Threads: the slots are split into one fixed contiguous range per thread, a part. A part is
+// integrated, its lists' pair forces computed into its own buffer (part 0 into the force array;
+// the partner may be in any later range), and after a barrier the buffers of its range summed in
+// part order, walls and gravity added. The same thread count therefore gives bit-identical
+// results, whichever thread computes a part. A step runs its parts either on a team of threads-1
+// workers made by the System (std::thread), one dispatch per step with two barriers and the
+// closing one (three more on a rebuild), or all on the calling thread, part after part, when
+// timing shows the team to be slower (another process busy on a core: TeamChooser). Waiting
+// threads spin for some tens of microseconds and then sleep (a condition variable), so that a
+// step never burns a core another process needs.
+//
+// After prepare(), step() allocates nothing unless the neighbour list or the carried histories
+// outgrow their capacity (then they grow to an eighth above their size), a recording step holds
+// more contacts than any before, or the storage is reordered (then the list and the carried
+// histories are trimmed if more than a quarter above their size: after the fill's peak).
 
 #include <cstddef>
 #include <cstdint>
@@ -34,12 +38,18 @@
 #include "pair_batch.hpp"
 #include "screwflow/dem/contact.hpp"
 #include "screwflow/dem/measure.hpp"
+#include "team_chooser.hpp"
 #include "walls.hpp"
 
 namespace screwflow::dem {
 
 class ByteWriter;
 class ByteReader;
+
+// How a step with more than one thread runs its parts: on the team or on the calling thread as
+// the timings say (adaptive, the default: TeamChooser), always on the team, or always on the
+// calling thread (solo). The results are the same to the bit in all three.
+enum class TeamMode { adaptive, team, solo };
 
 struct SystemConfig {
   WallGeometry walls;
@@ -135,6 +145,10 @@ class System {
   // Changes the thread count (results are then those of the new count). Allocates.
   void set_threads(int threads);
   int threads() const { return threads_; }
+  void set_team_mode(TeamMode m) { mode_ = m; }
+  TeamMode team_mode() const { return mode_; }
+  // The adaptive mode's choices so far (probe cycles, and those that went to one thread).
+  const TeamChooser& team_chooser() const { return chooser_; }
   // Bytes held by the particle, list and thread arrays (capacity, not size).
   std::size_t memory_bytes() const;
   // Kinetic energy (translation + rotation), J.
@@ -149,12 +163,20 @@ class System {
  private:
   class Team;
   // One step's work for thread tid of T (all threads run it; barriers inside).
-  void work(int tid, int T, bool kick_drift, bool force_rebuild, bool record);
+  void work(int tid, int T, bool kick_drift, bool force_rebuild, bool record, bool solo);
+  // Runs part(t) for the parts of one phase: on the team, part tid and then a barrier; solo (one
+  // thread for all T parts), parts 0 .. T-1 in order. A part reads only what earlier phases wrote
+  // and writes only its own data, so both give the same results.
+  template <class F>
+  void parts(int tid, int T, bool solo, F&& part);
+  void kick_drift_part(int part, bool kick_drift);
   void sort_slots();
   void size_carry(std::size_t m, bool trim);
   void build_cells();
-  void build_list(int tid, int T);
-  void pair_forces(int tid, int T, bool record);
+  void build_list(int tid, int T, bool solo);
+  template <class Visit>
+  void emit_list(int part, const Visit& visit);
+  void pair_forces(int tid, bool record);
   template <bool Record, bool Friction>
   void pair_forces_impl(int tid);
   void finish_forces(int tid, int T, bool kick, bool record);
@@ -165,6 +187,8 @@ class System {
   SystemConfig cfg_;
   int n_ = 0;
   int threads_ = 1;
+  TeamMode mode_ = TeamMode::adaptive;
+  TeamChooser chooser_;
   double scale_ = 1.0;
   double gravity_[3] = {0, 0, 0};
   bool rotating_ = false;

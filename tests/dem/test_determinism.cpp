@@ -111,6 +111,55 @@ TEST_CASE("Two threads give bit-identical results run after run, and so do three
   }
 }
 
+TEST_CASE("A step's parts give the same bits on the team, on one thread and as chosen by timing",
+          "[dem][threads]") {
+  const Setup s = small_setup(2);
+  System team = make_system(s), solo = make_system(s), adaptive = make_system(s);
+  team.set_team_mode(TeamMode::team);
+  solo.set_team_mode(TeamMode::solo);
+  REQUIRE(adaptive.team_mode() == TeamMode::adaptive);
+  advance(team, s, 300);
+  advance(solo, s, 300);
+  advance(adaptive, s, 300);
+  CHECK(team.rebuilds() > 3);
+  CHECK(identical(team, solo));
+  CHECK(identical(team, adaptive));
+  // The adaptive system probed both ways and decided at least once (every kCycle steps).
+  CHECK(adaptive.team_chooser().decisions() >= 1);
+  // Switching the mode mid-run continues the same trajectory.
+  solo.set_team_mode(TeamMode::team);
+  advance(team, s, 40);
+  advance(solo, s, 40);
+  CHECK(identical(team, solo));
+}
+
+TEST_CASE("The team chooser runs the way with the lower median probe time", "[dem][threads]") {
+  constexpr int P = TeamChooser::kProbe;
+  // Feeds one probe cycle: solo steps take t_solo, team steps t_team, one outlier each (a list
+  // rebuild) 10 times slower, which the median ignores.
+  auto decide = [](double t_solo, double t_team) {
+    TeamChooser c;
+    for (int q = 0; q < 2 * P; ++q) {
+      const bool solo = c.solo_next();
+      REQUIRE(solo == (q < P));  // first the solo probes, then the team's
+      const double t = solo ? t_solo : t_team;
+      c.done(q % P == 3 ? 10 * t : t);
+    }
+    REQUIRE(c.decisions() == 1);
+    const bool solo = c.solo_next();
+    // The choice holds for the rest of the cycle, then the probes start again.
+    for (int q = 2 * P; q < TeamChooser::kCycle; ++q) {
+      REQUIRE(c.solo_next() == solo);
+      c.done(1.0);
+    }
+    CHECK(c.solo_next());  // the next cycle's first probe
+    return solo;
+  };
+  CHECK(!decide(1.0, 0.55));  // an idle machine: the team is faster
+  CHECK(decide(1.0, 3.5));    // a busy neighbour: one thread is faster
+  CHECK(!decide(1.0, 1.0));   // a tie goes to the team
+}
+
 TEST_CASE("Several threads follow the one-thread trajectory to round-off", "[dem][threads]") {
   const Setup s1 = small_setup(1), s2 = small_setup(2);
   System a = make_system(s1), b = make_system(s2);
