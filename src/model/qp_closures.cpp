@@ -7,9 +7,12 @@
 // derivative is the envelope theorem's dV/dphi = -2 sum_k u_k (da_k/dphi)^T P, u_k the row
 // multipliers of the QP (objective 1/2 P^T M P - P_hat^T M P = (V - P_hat^T M P_hat) / 2). V is
 // evaluated on a grid over [0, phi_UB] that includes phi = 0, and every grid point that is a local
-// minimum is refined by a bracketed root search on dV/dphi (Illinois regula falsi, bisection where
-// a bracket end is infeasible); the lowest refined value is the global minimum over the grid's
-// basins, so a local minimum at phi = 0 beside a lower interior one needs no restart.
+// minimum is refined by a bracketed root search on dV/dphi (TOMS 748, bisection where a bracket
+// end is infeasible); the lowest refined value is the global minimum over the grid's basins, so a
+// local minimum at phi = 0 beside a lower interior one needs no restart. phi enters the QP through
+// its right-hand side only, on the arc b(phi) = b0 + sin(phi) bs + cos(phi) bc, and on a fixed
+// working set the solution is affine in b: each optimal solve answers every later plug angle at
+// which its working set is still optimal (most of the grid and of the root search) without a QP.
 //
 // Bounds: the feasible set of phi_b, each end by bisection on the feasibility of the fixed-phi
 // problem (a QP with the distance to the uniform prior as objective, which detects infeasibility
