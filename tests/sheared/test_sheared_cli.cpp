@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "cli/cli_runner.hpp"
@@ -185,4 +186,45 @@ TEST_CASE("OutFieldsWritesTheMapsAndSweepUsesTheSameSolve", "[sheared][cli]") {
   const json row = json::parse(s.out.substr(0, s.out.find('\n')));
   CHECK(row["scaled_axial_velocity"].get<double>() ==
         Approx(sh["scaled_axial_velocity"].get<double>()).epsilon(1e-12));
+}
+
+TEST_CASE("TheWallLayerLawReadsTheTablesCurvesAndIsOffWithoutThem", "[sheared][cli][wall-law]") {
+  // The bundled table with every lateral_* line removed (no curves: the law is off, the walls are
+  // Coulomb at the contact friction, the result is the default's), then with a one-point curve
+  // f = 0.3 on the 0.5 barrel, which is Coulomb at smooth_min(0.5, 0.3) (docs/sheared.md 3).
+  const auto dir = scratch_dir("sheared_wall_law");
+  std::ifstream in(source_path("cases/rheology.toml"));
+  std::string bare;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("lateral_", 0) != 0 && line.rfind("transverse_", 0) != 0) bare += line + "\n";
+  std::ofstream((dir / "rheology.toml").string()) << bare;
+  const std::string c = campaign_case("pd1_mu0");
+  const std::string env = "SCREWFLOW_DATA_DIR=" + dir.string();
+  const std::string sheared = "solve " + c + " --set model.kinematics=sheared --json";
+  const CliRun off = run_cli_env(env, sheared);
+  const CliRun none = run_cli_env(env, sheared + " --set model.wall_law=layer");
+  REQUIRE(off.status == 0);
+  REQUIRE(none.status == 0);
+  const json a = json::parse(off.out), b = json::parse(none.out);
+  CHECK(b["scaled_axial_velocity"].get<double>() == a["scaled_axial_velocity"].get<double>());
+  CHECK(b["message"].get<std::string>().find("contact friction: barrel, shaft, flight") !=
+        std::string::npos);
+  const auto at = bare.find("friction = 0.5\nslip_limit = 0.199");
+  REQUIRE(at != std::string::npos);
+  std::string one = bare;
+  one.insert(at, "lateral_ratio = [1.0]\nlateral_slip_limit = [0.3]\n");
+  std::ofstream((dir / "rheology.toml").string()) << one;
+  const CliRun law = run_cli_env(env, sheared + " --set model.wall_law=layer");
+  const double smin = 0.5 * (0.5 + 0.3 - std::sqrt(0.2 * 0.2 + 1e-4));
+  std::ostringstream mu;
+  mu.precision(17);
+  mu << smin;
+  const CliRun coulomb = run_cli_env(env, sheared + " --set friction.barrel=" + mu.str());
+  REQUIRE(law.status == 0);
+  REQUIRE(coulomb.status == 0);
+  const json l = json::parse(law.out), k = json::parse(coulomb.out);
+  CHECK(l["message"].get<std::string>().find("layer law from") != std::string::npos);
+  CHECK(l["scaled_axial_velocity"].get<double>() ==
+        Approx(k["scaled_axial_velocity"].get<double>()).epsilon(1e-6));
+  CHECK(l["scaled_axial_velocity"].get<double>() != a["scaled_axial_velocity"].get<double>());
 }

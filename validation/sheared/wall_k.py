@@ -23,6 +23,7 @@ agree (the check that the rebuilt law is the one solve used).
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -72,6 +73,11 @@ def wall_point(F, side, r, zeta, mu_c, curve):
     if curve is not None and mu_c > 0:
         mu = mu_c - soft_plus(mu_c - curve_value(curve, k), MIN_WIDTH)
     return pn, pn_pos, k, kp, mu, mu * pn_pos * np.linalg.norm(e), e, float(np.linalg.norm(v))
+
+
+def short(msg):
+    """solve's message up to the solver's part, the table named by its file name only."""
+    return re.sub(r"/[^ :]*/(rheology[.]toml)", lambda m: m.group(1), msg.split(": converged")[0])
 
 
 def curves_of(model, sets):
@@ -187,7 +193,7 @@ def main():
             print(f"## {name}")
             print()
             print(f"V_a/(omega r_b) {m['scaled_axial_velocity']:.4f}, phi_b {m['phi_b_deg']:.2f} deg, "
-                  f"{m['status']}; {m['message'].split(': converged')[0]}")
+                  f"{m['status']}; {short(m['message'])}")
             means = {}
             for side, wall in (("barrel", "barrel"), ("shaft", "shaft"), ("leading", "flight"),
                                ("trailing", "flight")):
