@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 namespace screwflow::model {
 
@@ -758,7 +759,8 @@ QpStatus QpSolver::solve(const QpProblem& p, const std::vector<int>* warm, QpSol
 void QpSolver::derivative(const QpProblem& p, const std::vector<double>& db, QpSolution& d) {
   Work& W = *w_;
   Kkt& kkt = W.kkt;
-  kkt.reset(p, true);
+  if (!kkt.reset(p, true))
+    throw std::logic_error("QpSolver::derivative: p is not the problem of the last solve");
   if (!kkt.valid()) kkt.factor();
   // G dx + N dv = 0, N^T dx = db on the working set (zero on its bounds): du = -dv.
   const auto un = static_cast<std::size_t>(p.n);

@@ -1,6 +1,7 @@
 // The Goldfarb-Idnani QP (model/qp.hpp) against problems with known solutions.
 
 #include <cmath>
+#include <stdexcept>
 
 #include <catch2/catch.hpp>
 
@@ -76,6 +77,7 @@ TEST_CASE("QpDerivativeIsTheChangeOfTheSolutionWithTheRightHandSide", "[model][q
   p.lower = {0, 0, 0};
   QpSolver s;
   QpSolution at1, d;
+  CHECK_THROWS_AS(s.derivative(p, {1.0}, d), std::logic_error);  // no solve of p yet
   REQUIRE(s.solve(p, nullptr, at1) == QpStatus::optimal);
   s.derivative(p, {1.0}, d);
   CHECK(d.x[0] == Approx(0).margin(1e-14));
