@@ -98,7 +98,7 @@ TEST_CASE("The lateral barostat strains the period at its cap when no stress opp
   }
 }
 
-TEST_CASE("The wall cell's sigma_yy is its wall normal stress; K and K_perp are reported",
+TEST_CASE("The wall cell's sigma_yy is its wall normal stress, and K and K_perp are reported",
           "[rheometry]") {
   const CellResult r = run_wall_point(small_case(), quick_wall(11));
   REQUIRE(r.status == RunStatus::completed);
@@ -150,7 +150,13 @@ TEST_CASE("The lateral barostat holds an imposed K, and at the natural K the sli
   INFO("slip limit uncontrolled " << mu_free << " +- " << se_free << ", held at K = " << k_nat
                                   << ": " << mu_held << " +- " << se_held);
   CHECK(std::fabs(mu_held - mu_free) < 3 * std::hypot(se_free, se_held));
-  // Along the transverse direction, 20 % above the natural K_perp measured by the held run.
+}
+
+TEST_CASE("The transverse barostat holds an imposed K_perp and leaves the slip period alone",
+          "[rheometry]") {
+  const CaseSpec c = small_case();
+  const double lx_free = run_wall_point(c, quick_wall(21)).cell_x_m;
+  // About 20 % above the natural K_perp of these cells (0.7 - 0.8).
   CellOptions o = quick_wall(23);
   o.lateral = Lateral::transverse;
   o.lateral_ratio = 0.9;
