@@ -6,7 +6,8 @@ speed / V and ln(L_end / L_start) of the controlled period over the average.
 
 A point (one nominal I) combines its replicas as screwflow does: the mean, and the larger of the
 replica scatter s / sqrt(n) and the runs' block errors combined sqrt(sum se^2) / n. The row of an
-imposed K combines its points (nominal I) by inverse-variance weights.
+imposed K is the equal-weight mean of its points (nominal I; see emean). The sets' own
+rheology.toml files (written by screwflow) use inverse-variance weights instead.
 
 usage: table.py DIR [DIR ...]   (prints a Markdown table per directory)
 """
@@ -27,10 +28,19 @@ def point(rows, key, key_se):
 
 
 def wmean(vals):
+    """Inverse-variance mean and its standard error (the flat calibration's rule)."""
     if any(se <= 0 for _, se in vals):
         return sum(v for v, _ in vals) / len(vals), 0.0
     w = sum(1 / se**2 for _, se in vals)
     return sum(v / se**2 for v, se in vals) / w, 1 / math.sqrt(w)
+
+
+def emean(vals):
+    """Equal-weight mean and its standard error sqrt(sum se^2) / n: used over the nominal I,
+    because a cell whose wall layer locks (it slides at the contact friction without
+    fluctuating) has a block error near 0 and would take all the inverse-variance weight."""
+    n = len(vals)
+    return sum(v for v, _ in vals) / n, math.sqrt(sum(se**2 for _, se in vals)) / n
 
 
 def table(d):
@@ -55,9 +65,9 @@ def table(d):
                               for r in rs) / len(rs))
                 ls.append(sum(float(r["lateral_strain"]) for r in rs) / len(rs))
                 reps += len(rs)
-            m, mse = wmean(mu)
-            a, ase = wmean(kx)
-            b, bse = wmean(kz)
+            m, mse = emean(mu)
+            a, ase = emean(kx)
+            b, bse = emean(kz)
             per_i = ", ".join(f"{x[0]:.3f}" for x in mu)
             out.append(f"| {fr:g} | {lat} | {k:g} | {a:.3f} +- {ase:.3f} | {b:.3f} +- {bse:.3f} | "
                        f"{m:.3f} +- {mse:.3f} | {per_i} | {sum(sp) / len(sp):.2f} | "

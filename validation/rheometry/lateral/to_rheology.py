@@ -3,7 +3,7 @@
 
 For each wall friction: the controlled rows (one per imposed K) with their MEASURED ratio (K =
 sigma_xx / sigma_wall for a slip series, K_perp = sigma_zz / sigma_wall for a transverse one) and
-slip limit, combined as in table.py (replicas, then inverse-variance over the nominal I). Rows
+slip limit, combined as in table.py (replicas, then equal weights over the nominal I). Rows
 whose period moved at the barostat's rate cap over the whole average (|ln L change| >= 0.09 of
 the cap's 0.10) are the same state whatever K was imposed (the bulk creeping under the capped
 compression or extension), so those of one sign are merged into one point (inverse-variance means
@@ -16,7 +16,7 @@ import math
 import sys
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from table import point, wmean  # noqa: E402
+from table import emean, point, wmean  # noqa: E402
 import csv  # noqa: E402
 
 
@@ -41,7 +41,7 @@ def curves(d, direction):
                 capped = 1
             elif all(x <= -0.09 for x in ls):
                 capped = -1
-            pts.append((wmean(kk), wmean(mu), capped, [k]))
+            pts.append((emean(kk), emean(mu), capped, [k]))
 
         def merge(group):
             kv = wmean([p[0] for p in group])
