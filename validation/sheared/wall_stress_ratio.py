@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The DEM screw's mobilised wall friction against the lateral stress ratios next to each wall.
 
-usage: wall_stress_ratio.py [--depth=K] DIR [DIR ...]
+usage: wall_stress_ratio.py [--depth=K] [--cells=N] DIR [DIR ...]
 
 Each DIR is a `screwflow dem CASE --out DIR` result (a plain run, or a `--replicas N` set whose
 replica_<k>/ directories are then read one by one) with walls.csv and a fields.csv that has the
@@ -23,7 +23,9 @@ Per wall band:
     |sigma_ns| / sigma_nn in the same cells.
 Barrel and shaft: bands of zeta (the walls.csv bins and the map's channel bins paired two by two,
 8 bands from the leading flight, zeta = 0, to the trailing one, zeta = p); flights: the radial
-bins. --depth=K takes the K-th cell from each wall instead of the one next to it (K = 1). The
+bins. --depth=K takes the K-th cell from each wall instead of the one next to it (K = 1), and
+--cells=N pools N cells from there on (the barrel's radial bins are about half a particle thick,
+so the per-particle stress they hold is layered: --cells=2 is the first particle layer). The
 slip speed is |u| / (omega r_b), u the cells' velocity relative to the wall in the wall plane. With replicas every value is computed per replica, the table gives the mean and, after
 +-, the standard error of the mean from the replica scatter (sd / sqrt(n)).
 
@@ -115,9 +117,9 @@ def wall_ratios(S, n, u):
                 bulk=abs(n @ S @ s) / snn, snn=snn, s=s, slip=np.linalg.norm(us))
 
 
-def analyse_run(d, case, depth=1):
-    """Per wall, a list of band dicts for one run directory d; depth = which cell from the wall
-    (1: the one next to it)."""
+def analyse_run(d, case, depth=1, cells=1):
+    """Per wall, a list of band dicts for one run directory d; the map cells depth ... depth +
+    cells - 1 from the wall (1: the one next to it) pooled."""
     f = read_csv(os.path.join(d, "fields.csv"))
     if "sigma_rr_pa" not in f:
         sys.exit(f"{d}/fields.csv has no stress tensor columns (a run of an older screwflow)")
@@ -131,7 +133,8 @@ def analyse_run(d, case, depth=1):
     iz = np.searchsorted(z_vals, np.round(f["zeta_m"], 12))
     out = {}
     # Barrel and shaft: bands of zeta.
-    for side, ring in (("barrel", nr - depth), ("shaft", depth - 1)):
+    layers = range(depth - 1, depth - 1 + cells)
+    for side, rings in (("barrel", [nr - 1 - k for k in layers]), ("shaft", list(layers))):
         m = w["surface"] == side
         P, T = w["pressure_pa"][m], w["shear_pa"][m]
         nw = len(P)
@@ -140,7 +143,7 @@ def analyse_run(d, case, depth=1):
         for b in range(nb):
             wsel = slice(b * nw // nb, (b + 1) * nw // nb)
             zsel = range(b * nz // nb, (b + 1) * nz // nb)
-            idx = np.where((ir == ring) & np.isin(iz, list(zsel)))[0]
+            idx = np.where(np.isin(ir, rings) & np.isin(iz, list(zsel)))[0]
             S = tensor(f, idx)
             v = mean_velocity(f, idx)
             if side == "shaft":
@@ -151,12 +154,12 @@ def analyse_run(d, case, depth=1):
                               pn=np.mean(P[wsel]), **(q or {})))
         out[side] = bands
     # Flights: radial bins.
-    for side, col in (("trailing", nz - depth), ("leading", depth - 1)):
+    for side, cols in (("trailing", [nz - 1 - k for k in layers]), ("leading", list(layers))):
         m = w["surface"] == side
         P, T, c = w["pressure_pa"][m], w["shear_pa"][m], w["coordinate_m"][m]
         bands = []
         for k in range(len(P)):
-            idx = np.where((ir == k) & (iz == col))[0]
+            idx = np.where((ir == k) & np.isin(iz, cols))[0]
             r = r_vals[k]
             S = tensor(f, idx)
             v = mean_velocity(f, idx)
@@ -192,11 +195,11 @@ def fmt(m, s, n=3):
 KEYS = ("mu", "K", "Kp", "Km", "bulk", "slip")
 
 
-def main(dirs, depth=1):
+def main(dirs, depth=1, cells=1):
     pooled = {}
     for d in dirs:
         case = read_case(os.path.join(d, "case.toml"))
-        runs = [analyse_run(x, case, depth) for x in replica_dirs(d)]
+        runs = [analyse_run(x, case, depth, cells) for x in replica_dirs(d)]
         pb = np.mean([np.mean([b["pn"] for b in r["barrel"]]) for r in runs])
         print(f"## {case['name']} ({len(runs)} replica(s); wall friction barrel {case['mu']['barrel']}, "
               f"shaft {case['mu']['shaft']}, flight {case['mu']['flight']})")
@@ -271,9 +274,12 @@ def two_variable(K, slip, mu):
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    depth = 1
-    if args and args[0].startswith("--depth="):
-        depth = int(args.pop(0).split("=", 1)[1])
+    opts = {"depth": 1, "cells": 1}
+    while args and args[0].startswith("--"):
+        key, _, value = args.pop(0)[2:].partition("=")
+        if key not in opts or not value.isdigit() or int(value) < 1:
+            sys.exit(__doc__)
+        opts[key] = int(value)
     if not args:
         sys.exit(__doc__)
-    main(args, depth)
+    main(args, opts["depth"], opts["cells"])
