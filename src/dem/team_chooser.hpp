@@ -3,10 +3,9 @@
 // thread (System::step; either way the results are the same to the bit). On a machine where
 // another process keeps a core busy, a team of two waits at every barrier for a partner the
 // scheduler has set aside for a time slice (milliseconds), so that the team can be slower than
-// one thread; the chooser measures it instead of guessing: every kCycle steps it times kProbe
-// steps on one thread and kProbe on the team and runs the rest of the cycle the way with the
-// lower median step time (wall clock; a median, so that a list rebuild among the probes does not
-// decide). Ties go to the team.
+// one thread; the chooser measures it instead of guessing: every kCycle steps it times some
+// steps each way and runs the rest of the cycle the way with the lower median step time (wall
+// clock; a median, so that a list rebuild among the probes does not decide). Ties go to the team.
 
 #include <algorithm>
 #include <array>
@@ -15,16 +14,25 @@ namespace screwflow::dem {
 
 class TeamChooser {
  public:
-  static constexpr int kProbe = 8, kCycle = 512;
+  // Probe steps: kBlocks blocks of kBlock steps, one thread and team alternating (so that both
+  // see the same load), the first step of a block not counted (a worker that slept through the
+  // steps before wakes in it); the rest of the kCycle steps run the chosen way.
+  static constexpr int kBlock = 4, kBlocks = 4, kCycle = 512;
+  static constexpr int kProbeSteps = kBlock * kBlocks;
+  static constexpr int kSamples = (kBlock - 1) * kBlocks / 2;  // each way
 
   // The next step on one thread (true) or on the team.
-  bool solo_next() const { return pos_ < 2 * kProbe ? pos_ < kProbe : solo_; }
+  bool solo_next() const { return pos_ < kProbeSteps ? (pos_ / kBlock) % 2 == 0 : solo_; }
   // The wall time of the step just run (s), the way solo_next() said.
   void done(double seconds) {
-    if (pos_ < 2 * kProbe) time_[static_cast<std::size_t>(pos_)] = seconds;
+    if (pos_ < kProbeSteps && pos_ % kBlock != 0) {
+      const bool solo = (pos_ / kBlock) % 2 == 0;
+      (solo ? solo_t_ : team_t_)[static_cast<std::size_t>(n_[solo ? 1 : 0]++)] = seconds;
+    }
     ++pos_;
-    if (pos_ == 2 * kProbe) {
-      solo_ = median(0) < median(kProbe);
+    if (pos_ == kProbeSteps) {
+      solo_ = median(solo_t_) < median(team_t_);
+      n_[0] = n_[1] = 0;
       ++decisions_;
       solo_decisions_ += solo_ ? 1 : 0;
     }
@@ -35,16 +43,15 @@ class TeamChooser {
   long long solo_decisions() const { return solo_decisions_; }
 
  private:
-  double median(int from) const {
-    std::array<double, kProbe> t{};
-    std::copy(time_.begin() + from, time_.begin() + from + kProbe, t.begin());
-    std::nth_element(t.begin(), t.begin() + kProbe / 2, t.end());
-    return t[kProbe / 2];
+  static double median(std::array<double, kSamples> t) {
+    std::nth_element(t.begin(), t.begin() + kSamples / 2, t.end());
+    return t[kSamples / 2];
   }
 
   int pos_ = 0;
+  int n_[2] = {0, 0};  // samples taken: team, solo
   bool solo_ = false;
-  std::array<double, 2 * kProbe> time_{};
+  std::array<double, kSamples> solo_t_{}, team_t_{};
   long long decisions_ = 0, solo_decisions_ = 0;
 };
 

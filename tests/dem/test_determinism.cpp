@@ -134,21 +134,25 @@ TEST_CASE("A step's parts give the same bits on the team, on one thread and as c
 }
 
 TEST_CASE("The team chooser runs the way with the lower median probe time", "[dem][threads]") {
-  constexpr int P = TeamChooser::kProbe;
-  // Feeds one probe cycle: solo steps take t_solo, team steps t_team, one outlier each (a list
-  // rebuild) 10 times slower, which the median ignores.
+  constexpr int B = TeamChooser::kBlock;
+  // Feeds one probe cycle: solo steps take t_solo, team steps t_team; the first step of each
+  // block (a waking worker) 100 times slower, which is not counted, and one counted step each way
+  // (a list rebuild) 10 times slower, which the median ignores.
   auto decide = [](double t_solo, double t_team) {
     TeamChooser c;
-    for (int q = 0; q < 2 * P; ++q) {
+    int counted[2] = {0, 0};
+    for (int q = 0; q < TeamChooser::kProbeSteps; ++q) {
       const bool solo = c.solo_next();
-      REQUIRE(solo == (q < P));  // first the solo probes, then the team's
+      REQUIRE(solo == ((q / B) % 2 == 0));  // blocks alternate, one thread first
       const double t = solo ? t_solo : t_team;
-      c.done(q % P == 3 ? 10 * t : t);
+      const bool first = q % B == 0;
+      const bool slow = !first && counted[solo ? 1 : 0]++ == 1;
+      c.done(first ? 100 * t : slow ? 10 * t : t);
     }
     REQUIRE(c.decisions() == 1);
     const bool solo = c.solo_next();
     // The choice holds for the rest of the cycle, then the probes start again.
-    for (int q = 2 * P; q < TeamChooser::kCycle; ++q) {
+    for (int q = TeamChooser::kProbeSteps; q < TeamChooser::kCycle; ++q) {
       REQUIRE(c.solo_next() == solo);
       c.done(1.0);
     }
