@@ -242,7 +242,9 @@ void read_model(Section s, const std::string& case_dir, ModelOptions& m) {
       s.string_or("pressure_scale", "given", {"given", "centrifugal"}) == "centrifugal";
   m.nonlocal_amplitude = s.number_or("nonlocal_amplitude", 0.0);
   s.require_non_negative("nonlocal_amplitude", m.nonlocal_amplitude);
-  m.wall_layer_law = s.string_or("wall_law", "contact", {"contact", "layer"}) == "layer";
+  const std::string wall_law = s.string_or("wall_law", "contact", {"contact", "layer", "layer-rate"});
+  m.wall_layer_law = wall_law != "contact";
+  m.wall_layer_rate = wall_law == "layer-rate";
   s.finish();
 }
 

@@ -105,8 +105,9 @@ std::string mismatch(const CaseSpec& c, const toml::table& key) {
   return {};
 }
 
-// A wall-layer curve [[K, f], ...] of [material]: at least one pair, K strictly increasing, f >= 0.
-SlipLimitCurve read_curve(Section& s, const char* key) {
+// A wall-layer curve [[x, f], ...] of [material]: at least one pair, x strictly increasing, f >= 0.
+// lateral: the x values are the lateral stress ratio K (else the strain rate E), for the message.
+SlipLimitCurve read_curve(Section& s, const char* key, bool lateral = true) {
   SlipLimitCurve out;
   const auto pairs = s.opt_pairs(key);
   if (!pairs) return out;
@@ -115,7 +116,8 @@ SlipLimitCurve read_curve(Section& s, const char* key) {
     const auto [k, f] = (*pairs)[i];
     if (i > 0 && !(k > out.ratio.back()))
       s.fail(key, "[" + format_number(k) + ", " + format_number(f) + "]",
-             "the lateral stress ratios K must be strictly increasing (after K = " +
+             std::string(lateral ? "the lateral stress ratios K" : "the strain rates E") +
+                 " must be strictly increasing (after " + (lateral ? "K" : "E") + " = " +
                  format_number(out.ratio.back()) + ")");
     if (!(f >= 0))
       s.fail(key, "[" + format_number(k) + ", " + format_number(f) + "]",
@@ -148,22 +150,22 @@ std::vector<double> table_numbers(const toml::table& t, const char* key, const s
 
 // The wall entry's lateral_ratio and lateral_slip_limit as a curve (empty when the entry has
 // neither), checked: equal lengths, ratio strictly increasing, slip limits >= 0.
+// (x_key, f_key): lateral_ratio and lateral_slip_limit, or strain_rate and strain_rate_slip_limit.
 SlipLimitCurve table_curve(const toml::table& wall, const std::string& path,
-                           const std::string& where) {
+                           const std::string& where, const char* x_key, const char* f_key) {
   SlipLimitCurve c;
-  c.ratio = table_numbers(wall, "lateral_ratio", path, where);
-  c.slip_limit = table_numbers(wall, "lateral_slip_limit", path, where);
+  c.ratio = table_numbers(wall, x_key, path, where);
+  c.slip_limit = table_numbers(wall, f_key, path, where);
   if (c.ratio.size() != c.slip_limit.size())
-    throw InputError(
-        path, where + ".lateral_slip_limit", std::to_string(c.slip_limit.size()) + " values",
-        "must have as many values as lateral_ratio (" + std::to_string(c.ratio.size()) + ")");
+    throw InputError(path, where + "." + f_key, std::to_string(c.slip_limit.size()) + " values",
+                     "must have as many values as " + std::string(x_key) + " (" +
+                         std::to_string(c.ratio.size()) + ")");
   for (std::size_t i = 0; i < c.ratio.size(); ++i) {
     if (i > 0 && !(c.ratio[i] > c.ratio[i - 1]))
-      throw InputError(path, where + ".lateral_ratio", format_number(c.ratio[i]),
+      throw InputError(path, where + "." + x_key, format_number(c.ratio[i]),
                        "must be strictly increasing");
     if (!(c.slip_limit[i] >= 0))
-      throw InputError(path, where + ".lateral_slip_limit", format_number(c.slip_limit[i]),
-                       "must be >= 0");
+      throw InputError(path, where + "." + f_key, format_number(c.slip_limit[i]), "must be >= 0");
   }
   return c;
 }
@@ -225,68 +227,94 @@ void find_entry(const CaseSpec& c, const std::string& file, TableEntry& out) {
                        "result to the table, or give [material] mu_s, mu_2, I_0");
 }
 
-// The wall-layer law's curves (model.wall_law = "layer"): from [material] when any curve key is
-// given (a wall without one keeps Coulomb at its contact friction), else from the table entry of
-// the [dem] particles, each wall matched by its contact friction to a [[particles.wall]] entry
-// with lateral_ratio and lateral_slip_limit (no such entry: Coulomb at its contact friction).
+// The wall-layer law's curves (model.wall_law = "layer" f(K), "layer-rate" f(E)): from [material]
+// when any curve key of that variable is given (a wall without one keeps Coulomb at its contact
+// friction), else from the table entry of the [dem] particles, each wall matched by its contact
+// friction to a [[particles.wall]] entry with the variable's two arrays (no such entry: Coulomb at
+// its contact friction).
 void resolve_wall_law(CaseSpec& c, const std::string& file, TableEntry& table) {
   const MaterialRheology& m = c.material_rheology;
   BulkRheology& b = c.model.rheology;
-  const std::pair<const char*, const SlipLimitCurve*> given[4] = {
-      {"wall_lateral_slip_limit", &m.wall_lateral},
-      {"barrel_lateral_slip_limit", &m.barrel_lateral},
-      {"shaft_lateral_slip_limit", &m.shaft_lateral},
-      {"flight_lateral_slip_limit", &m.flight_lateral}};
-  const bool any_given = std::any_of(std::begin(given), std::end(given),
-                                     [](const auto& g) { return !g.second->empty(); });
+  using Given = std::pair<const char*, const SlipLimitCurve*>;
+  const Given lateral[4] = {{"wall_lateral_slip_limit", &m.wall_lateral},
+                            {"barrel_lateral_slip_limit", &m.barrel_lateral},
+                            {"shaft_lateral_slip_limit", &m.shaft_lateral},
+                            {"flight_lateral_slip_limit", &m.flight_lateral}};
+  const Given rate[4] = {{"wall_strain_rate_slip_limit", &m.wall_rate},
+                         {"barrel_strain_rate_slip_limit", &m.barrel_rate},
+                         {"shaft_strain_rate_slip_limit", &m.shaft_rate},
+                         {"flight_strain_rate_slip_limit", &m.flight_rate}};
+  const bool use_rate = c.model.wall_layer_law && c.model.wall_layer_rate;
+  const bool use_lateral = c.model.wall_layer_law && !c.model.wall_layer_rate;
+  for (const auto& g : lateral)
+    if (!use_lateral && !g.second->empty())
+      throw InputError(file, std::string("material.") + g.first, "(a curve)",
+                       "is used only with model.wall_law = \"layer\" (\"contact\", the default, "
+                       "keeps Coulomb walls at the [friction] coefficients; \"layer-rate\" reads "
+                       "the *_strain_rate_slip_limit curves)");
+  for (const auto& g : rate)
+    if (!use_rate && !g.second->empty())
+      throw InputError(file, std::string("material.") + g.first, "(a curve)",
+                       "is used only with model.wall_law = \"layer-rate\" (\"contact\", the "
+                       "default, keeps Coulomb walls at the [friction] coefficients; \"layer\" "
+                       "reads the *_lateral_slip_limit curves)");
   if (!c.model.wall_layer_law) {
-    for (const auto& g : given)
-      if (!g.second->empty())
-        throw InputError(file, std::string("material.") + g.first, "(a curve)",
-                         "is used only with model.wall_law = \"layer\" (the default, \"contact\", "
-                         "keeps Coulomb walls at the [friction] coefficients)");
     b.wall_source = "contact friction";
     return;
   }
+  const Given* given = use_rate ? rate : lateral;
+  const std::string variable = use_rate ? "strain_rate" : "lateral";
+  const std::string law_name = use_rate ? "\"layer-rate\"" : "\"layer\"";
+  if (use_rate && !(b.particle_diameter_m > 0))
+    throw InputError(file, "model.wall_law", law_name,
+                     "needs the grain size d_p of E = (s.D.s) d_p / |s|: give "
+                     "material.particle_diameter (m) or a [dem] section");
+  const bool any_given =
+      std::any_of(given, given + 4, [](const Given& g) { return !g.second->empty(); });
   struct WallRef {
     const char* name;
     double friction;
     const SlipLimitCurve* own;
     SlipLimitCurve* out;
   };
-  const WallRef walls[3] = {{"barrel", c.friction.barrel, &m.barrel_lateral, &b.barrel_lateral},
-                            {"shaft", c.friction.shaft, &m.shaft_lateral, &b.shaft_lateral},
-                            {"flight", c.friction.flight, &m.flight_lateral, &b.flight_lateral}};
+  const WallRef walls[3] = {{"barrel", c.friction.barrel, given[1].second, &b.barrel_layer},
+                            {"shaft", c.friction.shaft, given[2].second, &b.shaft_layer},
+                            {"flight", c.friction.flight, given[3].second, &b.flight_layer}};
   std::string layer, contact;
   auto note = [](std::string& list, const char* name) {
     list += (list.empty() ? "" : ", ") + std::string(name);
   };
+  const std::string law = use_rate ? "layer law f(E)" : "layer law f(K)";
   if (any_given) {
     for (const auto& w : walls) {
-      *w.out = w.own->empty() ? m.wall_lateral : *w.own;
+      *w.out = w.own->empty() ? *given[0].second : *w.own;
       if (w.friction > 0 && !w.out->empty())
         note(layer, w.name);
       else
         note(contact, w.name);
     }
-    b.wall_source = "layer law from [material]";
+    b.wall_source = law + " from [material]";
   } else {
     if (!c.dem.present)
-      throw InputError(file, "model.wall_law", "\"layer\"",
-                       "needs the wall-layer curves: [material] wall_lateral_slip_limit = [[K, f], "
-                       "...] (or barrel_, shaft_, flight_lateral_slip_limit), or a [dem] section "
-                       "whose particles are in the rheology table");
+      throw InputError(file, "model.wall_law", law_name,
+                       "needs the wall-layer curves: [material] wall_" + variable +
+                           "_slip_limit = [[x, f], ...] (or barrel_, shaft_, flight_" + variable +
+                           "_slip_limit), or a [dem] section whose particles are in the rheology "
+                           "table");
     if (!table.entry) find_entry(c, file, table);
     const auto* entries = (*table.entry)["wall"].as_array();
+    const char* x_key = use_rate ? "strain_rate" : "lateral_ratio";
+    const char* f_key = use_rate ? "strain_rate_slip_limit" : "lateral_slip_limit";
     for (const auto& w : walls) {
       if (w.friction > 0 && entries)
         for (const auto& e : *entries) {
           const auto* t = e.as_table();
           const auto f = t ? (*t)["friction"].value<double>() : std::nullopt;
           if (!f || !close(*f, w.friction)) continue;
-          *w.out = table_curve(
-              *t, table.path,
-              "particles.wall (" + table.name + ", friction " + format_number(*f) + ")");
+          *w.out =
+              table_curve(*t, table.path,
+                          "particles.wall (" + table.name + ", friction " + format_number(*f) + ")",
+                          x_key, f_key);
           break;
         }
       if (w.friction > 0 && !w.out->empty())
@@ -294,7 +322,7 @@ void resolve_wall_law(CaseSpec& c, const std::string& file, TableEntry& table) {
       else
         note(contact, w.name);
     }
-    b.wall_source = "layer law from " + table.path + ": " + table.name;
+    b.wall_source = law + " from " + table.path + ": " + table.name;
   }
   b.wall_source += " (" + (layer.empty() ? std::string("no wall") : layer) + ")";
   if (!contact.empty()) b.wall_source += "; contact friction: " + contact;
@@ -322,6 +350,10 @@ void read_bulk_rheology_keys(Section& s, MaterialRheology& m) {
   m.barrel_lateral = read_curve(s, "barrel_lateral_slip_limit");
   m.shaft_lateral = read_curve(s, "shaft_lateral_slip_limit");
   m.flight_lateral = read_curve(s, "flight_lateral_slip_limit");
+  m.wall_rate = read_curve(s, "wall_strain_rate_slip_limit", false);
+  m.barrel_rate = read_curve(s, "barrel_strain_rate_slip_limit", false);
+  m.shaft_rate = read_curve(s, "shaft_strain_rate_slip_limit", false);
+  m.flight_rate = read_curve(s, "flight_strain_rate_slip_limit", false);
 }
 
 void resolve_bulk_rheology(CaseSpec& c) {

@@ -131,7 +131,10 @@ std::array<double, 3> outward_normal(Side side, const Helix& x) {
 //   mu_w = smooth_min(friction, f(K)),  K = sigma_ss / sigma_nn = (P - s_hat.tau.s_hat) / P_n+,
 // the lateral stress ratio of the compressive stress sigma = P I - tau along the slip direction
 // (s_hat regularised, so that at rest, s_hat -> 0, sigma_ss -> P). K_perp is the same along
-// p = n x s_hat (reported only).
+// p = n x s_hat (reported only). With wall.rate instead: mu_w = smooth_min(friction, f(E)),
+//   E = (s_hat.D.s_hat) d_p / sqrt(|s|^2 + delta^2) = (s.D.s) d_p / (|s|^2 + delta^2)^(3/2),
+// the in-plane strain rate along the slip (D the symmetric part of L, compression negative) over
+// the slip speed, regularised like s_hat (E -> 0 at rest).
 template <class T>
 struct Friction {
   T pn;                  // normal stress (not clipped)
@@ -139,11 +142,12 @@ struct Friction {
   std::array<T, 3> dir;  // s_hat
   T mu;                  // mu_w
   T k, k_perp;           // K and K_perp (0 in the Jacobian path without a layer law)
+  T e;                   // E (0 in the Jacobian path without the rate law, or without d_p)
 };
 
 template <class T>
 Friction<T> wall_friction(const T* q, const Helix& x, const Law& law, Side side, double mu,
-                          const Curve* lateral = nullptr) {
+                          const Curve* lateral = nullptr, const Curve* rate = nullptr) {
   using std::sqrt;
   T tau[3][3], div;
   deviatoric_stress(q, x, law, tau, div);
@@ -161,6 +165,18 @@ Friction<T> wall_friction(const T* q, const Helix& x, const Law& law, Side side,
   out.mu = T(mu);
   out.k = T(0.0);
   out.k_perp = T(0.0);
+  out.e = T(0.0);
+  const bool rate_on = rate && !rate->empty() && mu > 0.0;
+  if ((rate_on || std::is_same<T, double>::value) && law.dp > 0.0) {
+    T L[3][3];
+    velocity_gradient(q, x, L);
+    T dss = T(0.0);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) dss = dss + out.dir[i] * out.dir[j] * L[i][j];
+    out.e = law.dp * dss / norm;
+    if (rate_on)
+      out.mu = smooth_min(mu, curve_value(*rate, out.e, law.wall_ratio_width), law.wall_min_width);
+  }
   const bool law_on = lateral && !lateral->empty() && mu > 0.0;
   if (law_on || std::is_same<T, double>::value) {
     // p = n x s_hat (cylindrical components are right-handed: e_r x e_theta = e_z).
@@ -426,7 +442,8 @@ void Problem::assemble_with(const std::vector<double>& x, const Law& law, std::v
           const Helix hx(s.r, h_);
           // dA per unit dtheta: r dzeta on barrel and shaft, sqrt(r^2 + h^2) dr on the flights.
           const double da = edges[e].on_xi ? kGw[gk] * s.jz * s.r : kGw[gk] * s.jr * hx.rho;
-          const auto fr = wall_friction(q, hx, law, edges[e].side, wall.friction, &wall.lateral);
+          const auto fr =
+              wall_friction(q, hx, law, edges[e].side, wall.friction, &wall.lateral, &wall.rate);
           if (barrel) {
             // g = (1 / L_zeta) int_barrel P_n dzeta - 1.
             const double wz = kGw[gk] * s.jz / lz_;
@@ -501,7 +518,7 @@ Problem::WallTerms Problem::wall_terms(const std::vector<double>& x, const Law& 
           const Shape s = shape(mesh_, er, ez, xi, eta);
           const double da = edges[e].on_xi ? kGw[gk] * s.jz * r : kGw[gk] * s.jr * hx.rho;
           const double mu = wall.no_slip ? 0.0 : wall.friction;
-          const auto fr = wall_friction(q, hx, law, edges[e].side, mu, &wall.lateral);
+          const auto fr = wall_friction(q, hx, law, edges[e].side, mu, &wall.lateral, &wall.rate);
           const double pw = da * (fr.f[1] * r - h_ * fr.f[2]);
           const int side = static_cast<int>(edges[e].side);
           t.shear[side] +=
@@ -511,6 +528,7 @@ Problem::WallTerms Problem::wall_terms(const std::vector<double>& x, const Law& 
           t.area[side] += da;
           t.k[side] += da * pn_pos * fr.k;
           t.k_perp[side] += da * pn_pos * fr.k_perp;
+          t.e[side] += da * pn_pos * fr.e;
           Result::WallPoint wp;
           wp.wall = side;
           wp.r_m = r;
@@ -521,6 +539,7 @@ Problem::WallTerms Problem::wall_terms(const std::vector<double>& x, const Law& 
           wp.friction = fr.mu;
           wp.k = fr.k;
           wp.k_perp = fr.k_perp;
+          wp.e = fr.e;
           t.points.push_back(wp);
           if (edges[e].side == Side::barrel) {
             t.barrel_power += pw;

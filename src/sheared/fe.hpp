@@ -18,6 +18,8 @@ struct WallSpec {
   // The wall-layer law: empty, Coulomb at friction; else mu_w = smooth_min(friction, f(K)),
   // K = sigma_ss / sigma_nn at the wall point (wall_friction in fe.cpp).
   Curve lateral;
+  // Or f(E), E = (s.D.s) d_p / |s| the in-plane strain rate along the slip over the slip (not both).
+  Curve rate;
 };
 
 struct Mesh {
@@ -85,6 +87,7 @@ class Problem {
     // int K P_n+ dA and int K_perp P_n+ dA (over normal[] the normal-force weighted means).
     double k[4] = {0.0, 0.0, 0.0, 0.0};
     double k_perp[4] = {0.0, 0.0, 0.0, 0.0};
+    double e[4] = {0.0, 0.0, 0.0, 0.0};  // int E P_n+ dA
     // Every quadrature point, scaled (lengths r_b, area r_b^2 per radian).
     std::vector<Result::WallPoint> points;
   };

@@ -123,6 +123,7 @@ struct Law {
   // smooth minimum with the contact friction, in friction.
   double wall_ratio_width = 0.05;
   double wall_min_width = 0.01;
+  double dp = 0.0;  // d_p / r_b, for the strain-rate variable E of the wall-layer law
   // Nonlocal granular fluidity (Kamrin and Koval 2012) in its quasi-static limit: tau = P gdot / g,
   // g = g_loc(mu) + xi^2 lap g, xi^2 = A^2 d^2 / |mu - mu_s|, mu = |gdot| / g, with the local part
   // g_loc = k_loc (mu - mu_s)_+ / mu_s a stiff penalty (k_loc -> infinity: mu -> mu_s where the local

@@ -390,6 +390,10 @@ void fill_results(const Options& o, const detail::Problem& p, const detail::Law&
   res.mean_k_perp_shaft = mean_k(detail::Side::shaft, wt.k_perp);
   res.mean_k_perp_leading = mean_k(detail::Side::leading, wt.k_perp);
   res.mean_k_perp_trailing = mean_k(detail::Side::trailing, wt.k_perp);
+  res.mean_e_barrel = mean_k(detail::Side::barrel, wt.e);
+  res.mean_e_shaft = mean_k(detail::Side::shaft, wt.e);
+  res.mean_e_leading = mean_k(detail::Side::leading, wt.e);
+  res.mean_e_trailing = mean_k(detail::Side::trailing, wt.e);
   res.wall_points = wt.points;
   for (auto& w : res.wall_points) {
     w.r_m *= rb;
@@ -450,10 +454,17 @@ std::string validate(const Options& o) {
     if (!(w->friction >= 0 && std::isfinite(w->friction)))
       return rule("wall friction", w->friction, ">= 0 and finite");
   {
-    const char* names[3] = {"barrel.lateral", "shaft.lateral", "flight.lateral"};
+    const char* names[6] = {"barrel.lateral",     "shaft.lateral",     "flight.lateral",
+                            "barrel.strain_rate", "shaft.strain_rate", "flight.strain_rate"};
     const Wall* walls[3] = {&o.barrel, &o.shaft, &o.flight};
-    for (int k = 0; k < 3; ++k) {
-      const SlipCurve& c = walls[k]->lateral;
+    for (int k = 0; k < 3; ++k)
+      if (!walls[k]->lateral.empty() && !walls[k]->strain_rate.empty())
+        return std::string(names[k]) + " and " + names[k + 3] + ": one wall-layer law per wall";
+    for (int k = 0; k < 6; ++k) {
+      const SlipCurve& c = k < 3 ? walls[k]->lateral : walls[k - 3]->strain_rate;
+      if (k >= 3 && !c.empty() && !(o.particle_diameter_m > 0))
+        return rule("particle_diameter_m", o.particle_diameter_m,
+                    "> 0 with a strain-rate wall-layer law (E = (s.D.s) d_p / |s|)");
       const std::string name = names[k];
       if (c.ratio.size() != c.slip_limit.size())
         return name + ": ratio and slip_limit must have the same length (" +
@@ -523,9 +534,11 @@ Result solve(const Options& o) {
   mesh.re = detail::graded_edges(a, 1.0, o.cells_r, o.grading);
   mesh.ze = detail::graded_edges(0.0, lz, o.cells_zeta, o.grading);
   auto spec = [](const Wall& w) {
-    detail::WallSpec ws{w.friction, w.law == WallLaw::no_slip, {}};
+    detail::WallSpec ws{w.friction, w.law == WallLaw::no_slip, {}, {}};
     ws.lateral.k = w.lateral.ratio;
     ws.lateral.f = w.lateral.slip_limit;
+    ws.rate.k = w.strain_rate.ratio;
+    ws.rate.f = w.strain_rate.slip_limit;
     return ws;
   };
   const detail::WallSpec walls[4] = {spec(o.shaft), spec(o.barrel), spec(o.flight), spec(o.flight)};
@@ -545,6 +558,7 @@ Result solve(const Options& o) {
   target.delta = o.slip_regularisation;
   target.wall_ratio_width = o.wall_ratio_width;
   target.wall_min_width = o.wall_min_width;
+  target.dp = o.particle_diameter_m / rb;
 
   std::vector<double> x;
   initial_guess(problem, x);

@@ -67,6 +67,8 @@ friction = 0.3
 slip_limit = 0.25
 lateral_ratio = [1, 2]
 lateral_slip_limit = [0.22, 0.3]
+strain_rate = [-0.05, 0, 0.05]
+strain_rate_slip_limit = [0.3, 0.25, 0.2]
 )";
 
 // SCREWFLOW_DATA_DIR set to a directory holding `table` as rheology.toml for the object's life.
@@ -109,8 +111,8 @@ TEST_CASE("TheWallLawIsOffByDefaultAndTheTablesCurvesAreNotRead", "[io][rheology
   const CaseSpec c = parse_case(kSheared, "x.toml");
   CHECK_FALSE(c.model.wall_layer_law);
   CHECK(c.model.rheology.mu_s == Approx(0.36));
-  CHECK(c.model.rheology.barrel_lateral.empty());
-  CHECK(c.model.rheology.flight_lateral.empty());
+  CHECK(c.model.rheology.barrel_layer.empty());
+  CHECK(c.model.rheology.flight_layer.empty());
 }
 
 TEST_CASE("TheLayerLawTakesEachWallsCurveByItsContactFriction", "[io][rheology]") {
@@ -118,23 +120,23 @@ TEST_CASE("TheLayerLawTakesEachWallsCurveByItsContactFriction", "[io][rheology]"
   const CaseSpec c = parse_case(kSheared, "x.toml", {"model.wall_law=layer"});
   const BulkRheology& b = c.model.rheology;
   CHECK(c.model.wall_layer_law);
-  CHECK(b.barrel_lateral.ratio == std::vector<double>{0.5, 1.0, 2.0});
-  CHECK(b.barrel_lateral.slip_limit == std::vector<double>{0.18, 0.2, 0.38});
-  CHECK(b.flight_lateral.ratio == std::vector<double>{1.0, 2.0});
-  CHECK(b.flight_lateral.slip_limit == std::vector<double>{0.22, 0.3});
-  CHECK(b.shaft_lateral.empty());  // frictionless: no law
+  CHECK(b.barrel_layer.ratio == std::vector<double>{0.5, 1.0, 2.0});
+  CHECK(b.barrel_layer.slip_limit == std::vector<double>{0.18, 0.2, 0.38});
+  CHECK(b.flight_layer.ratio == std::vector<double>{1.0, 2.0});
+  CHECK(b.flight_layer.slip_limit == std::vector<double>{0.22, 0.3});
+  CHECK(b.shaft_layer.empty());  // frictionless: no law
   CHECK(b.wall_source.find("test-set") != std::string::npos);
   CHECK(b.wall_source.find("contact friction: shaft") != std::string::npos);
   // A contact friction with no entry keeps Coulomb; so does an entry without the arrays.
   const CaseSpec d =
       parse_case(kSheared, "x.toml", {"model.wall_law=layer", "friction.flight=0.4"});
-  CHECK(d.model.rheology.flight_lateral.empty());
+  CHECK(d.model.rheology.flight_layer.empty());
   CHECK(d.model.rheology.wall_source.find("contact friction: shaft, flight") != std::string::npos);
   const TableDir bare(
       with(with(kTable, "lateral_ratio = [1, 2]", ""), "lateral_slip_limit = [0.22, 0.3]", ""));
   const CaseSpec e = parse_case(kSheared, "x.toml", {"model.wall_law=layer"});
-  CHECK(e.model.rheology.flight_lateral.empty());
-  CHECK_FALSE(e.model.rheology.barrel_lateral.empty());
+  CHECK(e.model.rheology.flight_layer.empty());
+  CHECK_FALSE(e.model.rheology.barrel_layer.empty());
 }
 
 TEST_CASE("MaterialCurvesOverrideTheTableWallByWall", "[io][rheology]") {
@@ -144,17 +146,17 @@ TEST_CASE("MaterialCurvesOverrideTheTableWallByWall", "[io][rheology]") {
       {"model.wall_law=layer", "material.wall_lateral_slip_limit=[[1.0, 0.2], [2.5, 0.4]]",
        "material.barrel_lateral_slip_limit=[[1, 0.3]]"});
   const BulkRheology& b = c.model.rheology;
-  CHECK(b.barrel_lateral.ratio == std::vector<double>{1.0});
-  CHECK(b.barrel_lateral.slip_limit == std::vector<double>{0.3});
-  CHECK(b.flight_lateral.ratio == std::vector<double>{1.0, 2.5});
-  CHECK(b.flight_lateral.slip_limit == std::vector<double>{0.2, 0.4});
+  CHECK(b.barrel_layer.ratio == std::vector<double>{1.0});
+  CHECK(b.barrel_layer.slip_limit == std::vector<double>{0.3});
+  CHECK(b.flight_layer.ratio == std::vector<double>{1.0, 2.5});
+  CHECK(b.flight_layer.slip_limit == std::vector<double>{0.2, 0.4});
   CHECK(b.wall_source.find("[material]") != std::string::npos);
   // Without [dem]: the [material] keys (and mu_s) are all it needs.
   const std::string no_dem = kSheared;
   const CaseSpec n = parse_case(no_dem.substr(0, no_dem.find("[dem]")), "x.toml",
                                 {"material.mu_s=0.4", "model.wall_law=layer",
                                  "material.wall_lateral_slip_limit=[[1.0, 0.2], [2.5, 0.4]]"});
-  CHECK(n.model.rheology.barrel_lateral.slip_limit == std::vector<double>{0.2, 0.4});
+  CHECK(n.model.rheology.barrel_layer.slip_limit == std::vector<double>{0.2, 0.4});
 }
 
 TEST_CASE("BadWallLawInputNamesTheFileKeyValueAndRule", "[io][rheology]") {
@@ -205,4 +207,35 @@ TEST_CASE("BadWallLawInputNamesTheFileKeyValueAndRule", "[io][rheology]") {
     CHECK(e.key().find("lateral_ratio") != std::string::npos);
     CHECK(e.value() == "1");
   }
+}
+
+TEST_CASE("TheStrainRateLawReadsItsOwnCurves", "[io][rheology]") {
+  const TableDir t(kTable);
+  const std::string rate = "model.wall_law=layer-rate";
+  const CaseSpec c = parse_case(kSheared, "x.toml", {rate});
+  CHECK(c.model.wall_layer_law);
+  CHECK(c.model.wall_layer_rate);
+  const BulkRheology& b = c.model.rheology;
+  CHECK(b.flight_layer.ratio == std::vector<double>{-0.05, 0.0, 0.05});
+  CHECK(b.flight_layer.slip_limit == std::vector<double>{0.3, 0.25, 0.2});
+  CHECK(b.barrel_layer.empty());  // the 0.5 entry has lateral arrays only
+  CHECK(b.wall_source.find("f(E)") != std::string::npos);
+  const CaseSpec m = parse_case(
+      kSheared, "x.toml", {rate, "material.wall_strain_rate_slip_limit=[[-0.1, 0.3], [0.1, 0.2]]"});
+  CHECK(m.model.rheology.barrel_layer.ratio == std::vector<double>{-0.1, 0.1});
+  // The other variable's keys are bad input with this law, and the other way round.
+  CHECK(error_of(kSheared, {rate, "material.wall_lateral_slip_limit=[[1, 0.2]]"}).key() ==
+        "material.wall_lateral_slip_limit");
+  CHECK(error_of(kSheared,
+                 {"model.wall_law=layer", "material.shaft_strain_rate_slip_limit=[[0, 0.2]]"})
+            .key() == "material.shaft_strain_rate_slip_limit");
+  const auto e =
+      error_of(kSheared, {rate, "material.wall_strain_rate_slip_limit=[[0.1, 0.2], [-0.1, 0.3]]"});
+  CHECK(e.rule().find("strain rates E") != std::string::npos);
+  // Without [dem] it needs d_p for E.
+  const std::string no_dem = std::string(kSheared).substr(0, std::string(kSheared).find("[dem]"));
+  CHECK(error_of(no_dem,
+                 {"material.mu_s=0.4", rate, "material.wall_strain_rate_slip_limit=[[0, 0.2]]"})
+            .rule()
+            .find("particle_diameter") != std::string::npos);
 }

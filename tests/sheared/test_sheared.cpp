@@ -268,7 +268,7 @@ TEST_CASE("TheAssembledJacobianMatchesCentralDifferences", "[sheared]") {
   m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
   m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
   const d::WallSpec walls[4] = {
-      {0.3, false, {}}, {0.5, false, {}}, {0.3, false, {}}, {0.3, false, {}}};
+      {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
   const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0);
   d::Law law;
   law.mu_s = 0.38;
@@ -344,7 +344,7 @@ TEST_CASE("TheNonlocalJacobianMatchesCentralDifferences", "[sheared][nonlocal]")
   m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
   m.ze = d::graded_edges(0.0, 4.0, 2, 2.0);
   const d::WallSpec walls[4] = {
-      {0.3, false, {}}, {0.5, false, {}}, {0.3, false, {}}, {0.3, false, {}}};
+      {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
   const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0, true);
   REQUIRE(p.components() == 4);
   d::Law law;
@@ -389,7 +389,7 @@ TEST_CASE("TheFluidityEquationIsAScreenedPoissonEquationBelowYield", "[sheared][
     m.re = d::graded_edges(0.5, 1.0, m.nr, 1.0);
     m.ze = d::graded_edges(0.0, 0.1, 1, 1.0);
     const d::WallSpec walls[4] = {
-        {0.0, false, {}}, {0.5, false, {}}, {0.0, false, {}}, {0.0, false, {}}};
+        {0.0, false, {}, {}}, {0.5, false, {}, {}}, {0.0, false, {}, {}}, {0.0, false, {}, {}}};
     const d::Problem p(m, 0.0, walls, 0.1, true);
     std::vector<double> x(p.size(), 0.0), f;
     for (int j = 0; j < m.vz(); ++j)
@@ -539,7 +539,8 @@ TEST_CASE("KAtTheWallIsTheLateralStressRatioOfTheStressField", "[sheared][wall-l
   // -e_theta), s_hat = s / sqrt(|s|^2 + delta^2):
   //   K = 1 - 2 (s_t^2 D_tt + 2 s_t s_z D_tz + s_z^2 D_zz),   p = e_r x s_hat = (0, -s_z, s_t),
   //   K_perp = 1 - 2 (s_z^2 D_tt - 2 s_t s_z D_tz + s_t^2 D_zz)   (s_t, s_z those of s_hat),
-  // and mu_w = smooth_min(0.5, f(K)), the friction traction mu_w P_n |s_hat|.
+  // and mu_w = smooth_min(0.5, f(K)), the friction traction mu_w P_n |s_hat|; the strain-rate
+  // variable E = (s.D.s) d_p / (|s|^2 + delta^2)^(3/2) with the same D.
   namespace d = sh::detail;
   d::Mesh m;
   m.nr = 2;
@@ -547,13 +548,15 @@ TEST_CASE("KAtTheWallIsTheLateralStressRatioOfTheStressField", "[sheared][wall-l
   m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
   m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
   const double h = 4.0 / (2 * kPi), a = -0.6;
-  d::WallSpec walls[4] = {{0.0, false, {}}, {0.5, false, {}}, {0.0, false, {}}, {0.0, false, {}}};
+  d::WallSpec walls[4] = {
+      {0.0, false, {}, {}}, {0.5, false, {}, {}}, {0.0, false, {}, {}}, {0.0, false, {}, {}}};
   walls[1].lateral = d::Curve{{0.5, 1.0, 1.6}, {0.1, 0.25, 0.7}};
   const d::Problem p(m, h, walls, 4.0);
   d::Law law;
   law.newtonian = true;
   law.eta = 1.0;
   law.delta = 0.05;
+  law.dp = 0.1;  // d_p / r_b, for E
   std::vector<double> x(p.size(), 0.0);
   for (int j = 0; j < m.vz(); ++j)
     for (int i = 0; i < m.vr(); ++i) x[p.velocity_dof(i, j, 1)] = a * m.node_z(j);
@@ -578,6 +581,9 @@ TEST_CASE("KAtTheWallIsTheLateralStressRatioOfTheStressField", "[sheared][wall-l
     CHECK(w.normal_stress == Approx(1.0).epsilon(1e-12));
     CHECK(w.k == Approx(k).epsilon(1e-10));
     CHECK(w.k_perp == Approx(kp).epsilon(1e-10));
+    // E = (s.D.s) d_p / (|s|^2 + delta^2)^(3/2), s the unregularised slip.
+    const double sds = st0 * st0 * dtt + 2 * st0 * sz0 * dtz + sz0 * sz0 * dzz;
+    CHECK(w.e == Approx(law.dp * sds / (nrm * nrm * nrm)).epsilon(1e-10));
     const double mu = d::smooth_min(0.5, d::curve_value(walls[1].lateral, k, 0.05), 0.01);
     CHECK(w.friction == Approx(mu).epsilon(1e-10));
     CHECK(w.shear_stress == Approx(mu * pn_pos * std::hypot(st, sz)).epsilon(1e-10));
@@ -600,7 +606,8 @@ TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheWallLayerLaw", "[sheared][
   m.nz = 3;
   m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
   m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
-  d::WallSpec walls[4] = {{0.3, false, {}}, {0.5, false, {}}, {0.3, false, {}}, {0.3, false, {}}};
+  d::WallSpec walls[4] = {
+      {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
   for (auto& w : walls) w.lateral = d::Curve{{0.8, 1.0, 1.2}, {0.1, 0.25, 0.7}};
   const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0);
   d::Law law;
@@ -620,6 +627,50 @@ TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheWallLayerLaw", "[sheared][
     below += w.k < 0.8;
     between += w.k > 0.8 && w.k < 1.2;
     above += w.k > 1.2;
+    const double contact = w.wall == static_cast<int>(d::Side::barrel) ? 0.5 : 0.3;
+    capped += w.friction > contact - 0.01;
+  }
+  INFO(below << " below, " << between << " inside, " << above << " above the table; " << capped
+             << " at the contact friction");
+  CHECK(below > 0);
+  CHECK(between > 0);
+  CHECK(above > 0);
+  CHECK(capped > 0);
+  const JacobianCheck j = check_jacobian(p, x, law);
+  CHECK(j.worst < 1e-7 * j.scale);
+}
+
+TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheStrainRateWallLaw", "[sheared][wall-law]") {
+  // As above with f(E), E = (s.D.s) d_p / |s| (regularised), on every wall; the state's E spans the
+  // curve's kinks and its crossings of the contact friction.
+  namespace d = sh::detail;
+  d::Mesh m;
+  m.nr = 2;
+  m.nz = 3;
+  m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
+  m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
+  d::WallSpec walls[4] = {
+      {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
+  for (auto& w : walls) w.rate = d::Curve{{-0.1, 0.0, 0.1}, {0.1, 0.25, 0.7}};
+  const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0);
+  d::Law law;
+  law.mu_s = 0.38;
+  law.mu_2 = 0.6;
+  law.i_scale = 0.05;
+  law.eps = 0.05;
+  law.delta = 0.05;
+  law.dp = 0.125;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<double> x(p.size());
+  for (int k = 0; k < p.size(); ++k) x[k] = p.is_pressure(k) ? 1.0 + u(rng) : u(rng);
+  p.apply_dirichlet(x);
+  const auto t = p.wall_terms(x, law);
+  int below = 0, between = 0, above = 0, capped = 0;
+  for (const auto& w : t.points) {
+    below += w.e < -0.1;
+    between += w.e > -0.1 && w.e < 0.1;
+    above += w.e > 0.1;
     const double contact = w.wall == static_cast<int>(d::Side::barrel) ? 0.5 : 0.3;
     capped += w.friction > contact - 0.01;
   }
@@ -706,4 +757,11 @@ TEST_CASE("ABadWallLayerCurveIsAFailedStatusNamingTheRule", "[sheared][wall-law]
   o.barrel.lateral = sh::SlipCurve{};
   o.flight.lateral = sh::SlipCurve{{1.0}, {-0.1}};
   CHECK(sh::validate(o).find("flight.lateral.slip_limit") != std::string::npos);
+  o.flight.lateral = sh::SlipCurve{};
+  o.shaft.strain_rate = sh::SlipCurve{{0.0}, {0.2}};
+  CHECK(sh::validate(o).find("particle_diameter_m") != std::string::npos);
+  o.particle_diameter_m = 0.001;
+  CHECK(sh::validate(o).empty());
+  o.shaft.lateral = sh::SlipCurve{{1.0}, {0.2}};
+  CHECK(sh::validate(o).find("one wall-layer law per wall") != std::string::npos);
 }

@@ -223,7 +223,7 @@ TEST_CASE("TheWallLayerLawReadsTheTablesCurvesAndIsOffWithoutThem", "[sheared][c
   REQUIRE(law.status == 0);
   REQUIRE(coulomb.status == 0);
   const json l = json::parse(law.out), k = json::parse(coulomb.out);
-  CHECK(l["message"].get<std::string>().find("layer law from") != std::string::npos);
+  CHECK(l["message"].get<std::string>().find("layer law f(K) from") != std::string::npos);
   CHECK(l["scaled_axial_velocity"].get<double>() ==
         Approx(k["scaled_axial_velocity"].get<double>()).epsilon(1e-6));
   CHECK(l["scaled_axial_velocity"].get<double>() != a["scaled_axial_velocity"].get<double>());

@@ -11,8 +11,10 @@ CASE names are directories of validation/campaign (default: every zero-gravity c
 
   sigma_nn = P - n.tau.n (its smooth positive part), s = v_slip / sqrt(|v_slip|^2 + delta^2),
   K = (P - s.tau.s) / sigma_nn,  p = n x s,  K_perp = (P - p.tau.p) / sigma_nn,
-  K_mean = (K + K_perp) / 2,  mu_w = the wall law's friction (contact, or the layer law's
-  smooth_min(mu_c, f(K)) when model.wall_law = "layer"),
+  K_mean = (K + K_perp) / 2,  E = (s.D.s) d_p / sqrt(|v_slip|^2 + delta^2) (the in-plane strain rate
+  along the slip over the slip speed, D the strain rate, compression negative),
+  mu_w = the wall law's friction (contact, or the layer law's smooth_min(mu_c, f(K)) with
+  model.wall_law = "layer", smooth_min(mu_c, f(E)) with "layer-rate"),
 
 in the bands of validation/sheared/wall_stress_ratio.py (the DEM's): barrel and shaft in 8 bands of zeta
 from the leading flight (zeta = 0) to the trailing, pushing one (zeta = p); the flights in 10 radial bins
@@ -69,10 +71,27 @@ def wall_point(F, side, r, zeta, mu_c, curve):
     p = np.cross(n, e)
     k = (q[9] - e @ t @ e) / pn_pos
     kp = (q[9] - p @ t @ p) / pn_pos
+    E = F.dp * (e @ velocity_gradient(F, q, r) @ e) / math.sqrt(v @ v + dp.DELTA ** 2)
     mu = mu_c
     if curve is not None and mu_c > 0:
-        mu = mu_c - soft_plus(mu_c - curve_value(curve, k), MIN_WIDTH)
-    return pn, pn_pos, k, kp, mu, mu * pn_pos * np.linalg.norm(e), e, float(np.linalg.norm(v))
+        x = E if curve[2] == "E" else k
+        mu = mu_c - soft_plus(mu_c - curve_value(curve[:2], x), MIN_WIDTH)
+    return pn, pn_pos, k, kp, mu, mu * pn_pos * np.linalg.norm(e), e, float(np.linalg.norm(v)), E
+
+
+def velocity_gradient(F, q, r):
+    """L_ij = dv_i/dx_j (cylindrical, screw frame) of the helically symmetric field (kernels.hpp)."""
+    _, c, s, dc, ds = F.helix(r)
+    h = F.h
+    ur, w, un, urr, wr, unr, urz, wz, unz, _ = q
+    vt = r * w - s * un
+    vt_r = w + r * wr - ds * un - s * unr
+    vt_z = r * wz - s * unz
+    vz_r = -h * wr - dc * un - c * unr
+    vz_z = -h * wz - c * unz
+    return np.array([[urr, -h / r * urz - vt / r, -urz],
+                     [vt_r, -h / r * vt_z + ur / r, -vt_z],
+                     [vz_r, -h / r * vz_z, -vz_z]])
 
 
 def short(msg):
@@ -87,19 +106,21 @@ def curves_of(model, sets):
     out = {"barrel": None, "shaft": None, "flight": None}
     if "walls: layer law" not in msg:
         return out
+    var = "E" if "walls: layer law f(E)" in msg else "K"
+    suffix = "_strain_rate_slip_limit" if var == "E" else "_lateral_slip_limit"
     given = {}
     for s in sets:
         key, _, val = s.partition("=")
-        if key.startswith("material.") and key.endswith("_lateral_slip_limit"):
+        if key.startswith("material.") and key.endswith(suffix):
             pairs = json.loads(val)
-            given[key[len("material."):-len("_lateral_slip_limit")]] = (
-                [float(a) for a, _ in pairs], [float(b) for _, b in pairs])
+            given[key[len("material."):-len(suffix)]] = (
+                [float(a) for a, _ in pairs], [float(b) for _, b in pairs], var)
     fr = model["case"]["friction"]
     if given:
         for w in out:
             out[w] = given.get(w, given.get("wall"))
         return out
-    head = msg.split("walls: layer law from ", 1)[1]
+    head = msg.split("walls: layer law f(" + var + ") from ", 1)[1]
     path, rest = head.split(": ", 1)
     name = rest.split(" (", 1)[0]
     with open(path, "rb") as f:
@@ -108,8 +129,9 @@ def curves_of(model, sets):
     for w in out:
         for e in entry.get("wall", []):
             if abs(e["friction"] - fr[w]) <= 1e-4 * max(abs(e["friction"]), abs(fr[w])) + 1e-12 \
-                    and "lateral_ratio" in e:
-                out[w] = (e["lateral_ratio"], e["lateral_slip_limit"])
+                    and (("strain_rate" if var == "E" else "lateral_ratio") in e):
+                out[w] = ((e["strain_rate"], e["strain_rate_slip_limit"], "E") if var == "E" else
+                          (e["lateral_ratio"], e["lateral_slip_limit"], "K"))
     return out
 
 
@@ -148,7 +170,7 @@ def bands(F, side, rb, pitch, rs, mu_c, curve, nb=8, nr=10):
         k, kp = avg(2), avg(3)
         mob = float(np.sum([p[5] for p in pts]) / ws)
         out.append((label, float(np.mean([p[0] for p in pts])), k, kp, 0.5 * (k + kp), avg(4), mob,
-                    float(np.mean([p[7] for p in pts]))))
+                    float(np.mean([p[7] for p in pts])), avg(8)))
     return out, 2 * math.pi * rb ** 3 * torque
 
 
@@ -173,7 +195,8 @@ def main():
           " ".join([exe, *[f"--set {s}" for s in sets], *cases]))
     print()
     print("K = sigma_ss / sigma_nn (s the slip direction), K_perp = sigma_pp / sigma_nn (p = n x s), "
-          "K_mean = (K + K_perp) / 2, compressive stresses, P_n-weighted per band; P_n in the mean barrel "
+          "K_mean = (K + K_perp) / 2, compressive stresses; E = (s.D.s) d_p / |slip|, compression negative; "
+          "P_n-weighted per band; P_n in the mean barrel "
           "normal stress; mu_w the wall law's friction; mobilised = friction / P_n; slip in omega r_b.")
     summary = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -188,6 +211,7 @@ def main():
             fr = m["case"]["friction"]
             F = dp.Field(fpath, rb, pitch, m["rheology"]["mu_s"], {})
             F.set_scale(m["case"]["operation"]["speed_rad_s"])
+            F.dp = m["rheology"].get("particle_diameter_m", 0.0) / rb
             curves = curves_of(m, sets)
             print()
             print(f"## {name}")
@@ -203,11 +227,11 @@ def main():
                 print(f"{side} (contact friction {fr[wall]}"
                       f"{', layer law' if curves[wall] is not None and fr[wall] > 0 else ''}):")
                 print()
-                print(f"| {what} | P_n | K | K_perp | K_mean | mu_w | mobilised | slip |")
-                print("|---|---|---|---|---|---|---|---|")
+                print(f"| {what} | P_n | K | K_perp | K_mean | E | mu_w | mobilised | slip |")
+                print("|---|---|---|---|---|---|---|---|---|")
                 for r in rows:
-                    print(f"| {r[0]} | {r[1]:.3f} | {r[2]:.3f} | {r[3]:.3f} | {r[4]:.3f} | {r[5]:.3f} | "
-                          f"{r[6]:.3f} | {r[7]:.3f} |")
+                    print(f"| {r[0]} | {r[1]:.3f} | {r[2]:.3f} | {r[3]:.3f} | {r[4]:.3f} | {r[8]:+.4f} | "
+                          f"{r[5]:.3f} | {r[6]:.3f} | {r[7]:.3f} |")
                 wts = np.array([max(r[1], 0.0) for r in rows])
                 means[side] = float(np.sum(wts * np.array([r[2] for r in rows])) / max(wts.sum(), 1e-30))
                 if side == "barrel":

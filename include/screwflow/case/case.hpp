@@ -30,8 +30,10 @@ struct MaterialRheology {
   std::optional<double> mu_s, mu_2, inertial_i0;
   std::optional<double> particle_diameter_m;  // d_p for the inertial number (else dem's)
   // [material] wall_lateral_slip_limit (every wall) and barrel_, shaft_, flight_lateral_slip_limit
-  // (that wall): [[K, f], ...] for model.wall_law = "layer".
+  // (that wall): [[K, f], ...] for model.wall_law = "layer"; *_strain_rate_slip_limit: [[E, f], ...]
+  // for "layer-rate".
   SlipLimitCurve wall_lateral, barrel_lateral, shaft_lateral, flight_lateral;
+  SlipLimitCurve wall_rate, barrel_rate, shaft_rate, flight_rate;
 };
 
 // Coulomb coefficients of the material on each surface (for the DEM: particle-wall contact
@@ -80,9 +82,9 @@ struct BulkRheology {
   double mu_s = 0.0, mu_2 = 0.0, inertial_i0 = 1.0;
   double particle_diameter_m = 0.0;  // d_p for the inertial number (0: quasi-static)
   std::string source;                // "[material]" or "<table file>: <entry name>"
-  // model.wall_law = "layer": each wall's curve (empty: Coulomb at its contact friction) and
-  // where the curves came from.
-  SlipLimitCurve barrel_lateral, shaft_lateral, flight_lateral;
+  // model.wall_law = "layer" or "layer-rate": each wall's curve f(K) or f(E) (empty: Coulomb at its
+  // contact friction) and where the curves came from.
+  SlipLimitCurve barrel_layer, shaft_layer, flight_layer;
   std::string wall_source;
 };
 
@@ -103,8 +105,10 @@ struct ModelOptions {
   // A d_p / sqrt|mu - mu_s|); 0 = the local law (docs/sheared.md).
   double nonlocal_amplitude = 0.0;
   // kinematics = sheared, [model] wall_law: false ("contact"): Coulomb walls at the [friction]
-  // coefficients; true ("layer"): the wall-layer law mu_w = min(contact, f(K)) (docs/sheared.md).
+  // coefficients; true ("layer"): the wall-layer law mu_w = min(contact, f(K)) (docs/sheared.md);
+  // with wall_layer_rate ("layer-rate") f(E) of the wall layer's strain rate E instead.
   bool wall_layer_law = false;
+  bool wall_layer_rate = false;
 };
 
 // A piecewise-linear profile value(z): table of (z_m, value) pairs, z increasing.

@@ -68,6 +68,10 @@ struct Wall {
   // of the compressive stress sigma = P I - tau (n the wall normal); docs/sheared.md section 3.
   // Empty: mu_w = friction.
   SlipCurve lateral;
+  // Or (not both on one wall) the same law in the wall layer's in-plane strain rate along the
+  // slip, E = (s.D.s) d_p / |s|, s the slip velocity, D the strain rate, compression negative
+  // (ratio = E); needs particle_diameter_m.
+  SlipCurve strain_rate;
 };
 
 struct Options {
@@ -84,9 +88,9 @@ struct Options {
   // to a fixed point from the quasi-static solution.
   bool pressure_scale_from_flow = false;
 
-  Wall barrel{0.5, WallLaw::coulomb, {}};
-  Wall shaft{0.0, WallLaw::coulomb, {}};
-  Wall flight{0.0, WallLaw::coulomb, {}};  // both flight faces
+  Wall barrel{0.5, WallLaw::coulomb, {}, {}};
+  Wall shaft{0.0, WallLaw::coulomb, {}, {}};
+  Wall flight{0.0, WallLaw::coulomb, {}, {}};  // both flight faces
 
   Rheology rheology = Rheology::mu_i;
   double mu_s = 0.38;        // quasi-static bulk friction
@@ -171,6 +175,8 @@ struct Result {
   double mean_k_barrel = 0.0, mean_k_shaft = 0.0, mean_k_leading = 0.0, mean_k_trailing = 0.0;
   double mean_k_perp_barrel = 0.0, mean_k_perp_shaft = 0.0;
   double mean_k_perp_leading = 0.0, mean_k_perp_trailing = 0.0;
+  // The same for E = (s.D.s) d_p / |s| (0 without particle_diameter_m).
+  double mean_e_barrel = 0.0, mean_e_shaft = 0.0, mean_e_leading = 0.0, mean_e_trailing = 0.0;
   // Every wall quadrature point (3 per element edge), for profiles along the walls.
   struct WallPoint {
     int wall = 0;  // 0 shaft, 1 barrel, 2 leading flight, 3 trailing flight
@@ -180,6 +186,7 @@ struct Result {
     double shear_stress = 0.0;     // |friction traction|, same scale
     double friction = 0.0;         // mu_w of the wall law at the point
     double k = 0.0, k_perp = 0.0;  // sigma_ss / sigma_nn, sigma_pp / sigma_nn
+    double e = 0.0;                // (s.D.s) d_p / |s| (0 without particle_diameter_m)
   };
   std::vector<WallPoint> wall_points;
 
