@@ -10,19 +10,21 @@ ran it):
     fixed barrel, shaft and fill is the maximum of V_a; the default bounds 0.2 ... 8, 41-point grid then
     BOBYQA); the bulk rheology comes from the rheology table by the case's [dem] particles;
   - rigid plug: `SCREWFLOW optimize CASE --json` (default kinematics, the case's closure, contact friction);
-  - DEM: from the campaign's V_a/(omega r_b) at p/d = 1 ... 5 (seed 1 and the seed-2 replica averaged). The
-    estimator: the vertex of the parabola through the largest mean value and its two neighbours in p/d (here
-    also the three largest values). Its standard error by Monte Carlo: each of the three values drawn from a
-    normal distribution about its mean with its standard error (two replicas: the larger of |a - b| / 2 and
-    the combined block standard error / 2), 20000 draws, the standard deviation of the vertex. Also shown: the
-    vertex of each replica on its own, and the maximum of the natural cubic spline through all five means (the
-    paper's interpolation) as a check on the estimator.
-  - the estimator's bias: the DEM has points only at whole p/d, and a parabola through three of them is
-    biased for a skewed peak (for the frictionless rigid plug's pi x / (x^2 + pi^2) it gives 3.27 against the
-    exact pi). The sheared model is therefore also solved at p/d = 1 ... 5 (`solve`) and put through the same
-    estimator: its estimate minus its `optimize` optimum is the bias for a curve of the model's shape, and
-    "DEM, bias-corrected" is the DEM estimate minus that bias (equivalently: the model and the DEM compared
-    through the same estimator).
+  - DEM: the campaign's V_a/(omega r_b) at p/d = 1 ... 5 (seed 1 and the seed-2 replica averaged) and the
+    points between them in validation/optimum/ (p/d 2.5, 3.5 frictionless; 1.5, 2.5 with friction; two
+    replicas each, validation/optimum/run_points.sh). The estimator: the vertex of the parabola through the
+    largest mean value and its two neighbours in p/d, which with the extra points are 0.5 apart. Its standard
+    error by Monte Carlo: each of the three values drawn from a normal distribution about its mean with its
+    standard error (two replicas: the larger of |a - b| / 2 and the combined block standard error / 2),
+    20000 draws, the standard deviation of the vertex. Also shown: the vertex of each replica on its own, the
+    same estimator on the whole-p/d points alone (the grid of the campaign), and the maximum of the natural
+    cubic spline through all the means (the paper's interpolation) as a check on the estimator.
+  - the estimator's bias: a parabola through three points is biased for a skewed peak (for the frictionless
+    rigid plug's pi x / (x^2 + pi^2) it gives 3.27 against the exact pi from whole p/d, 3.16 from points 0.5
+    apart). The sheared model is therefore also solved at the same three p/d (`solve`) and put through the
+    same estimator: its estimate minus its `optimize` optimum is the bias for a curve of the model's shape,
+    and "DEM, bias-corrected" is the DEM estimate minus that bias (equivalently: the model and the DEM
+    compared through the same estimator).
 """
 import json
 import math
@@ -34,11 +36,18 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CAMPAIGN = os.path.normpath(os.path.join(HERE, "..", "campaign"))
+POINTS = os.path.normpath(os.path.join(HERE, "..", "optimum"))
 MUS = ("0", "0.3", "0.5")
 PDS = (1, 2, 3, 4, 5)
 
 
+def pd_name(pd):
+    return f"{pd:g}"
+
+
 def load(name):
+    """The replicas' (V_a, block standard error) of one DEM point: the campaign's seed 1 and seed 2 runs, or
+    the replica directories of a point in validation/optimum/."""
     out = []
     for d in (os.path.join(CAMPAIGN, name), os.path.join(CAMPAIGN, "seed2", name)):
         f = os.path.join(d, "summary.json")
@@ -46,7 +55,43 @@ def load(name):
             with open(f) as fh:
                 s = json.load(fh)
             out.append((s["scaled_axial_velocity"], s["scaled_axial_velocity_stderr"]))
+    if out:
+        return out
+    k = 0
+    while os.path.exists(os.path.join(POINTS, name, f"replica_{k}", "summary.json")):
+        with open(os.path.join(POINTS, name, f"replica_{k}", "summary.json")) as fh:
+            s = json.load(fh)
+        out.append((s["scaled_axial_velocity"], s["scaled_axial_velocity_stderr"]))
+        k += 1
     return out
+
+
+def dem_points(mu):
+    """Every DEM point of one screw friction, sorted by p/d: [(p/d, replicas)]."""
+    pts = [(float(pd), load(f"pd{pd}_mu{mu}")) for pd in PDS]
+    if os.path.isdir(POINTS):
+        for d in sorted(os.listdir(POINTS)):
+            if d.endswith(f"_mu{mu}") and d.startswith("pd"):
+                pd = float(d[2:-len(f"_mu{mu}")])
+                if pd not in PDS:
+                    pts.append((pd, load(d)))
+    return sorted(p for p in pts if p[1])
+
+
+def mean_se(reps):
+    mean = sum(v for v, _ in reps) / len(reps)
+    if len(reps) == 2:
+        se = max(abs(reps[0][0] - reps[1][0]) / 2, math.hypot(reps[0][1], reps[1][1]) / 2)
+    else:
+        se = reps[0][1]
+    return mean, se
+
+
+def peak_triple(xs, means):
+    """Indices of the largest mean and its two neighbours (moved inwards at the ends)."""
+    k = int(np.argmax(means))
+    k = min(max(k, 1), len(xs) - 2)
+    return [k - 1, k, k + 1]
 
 
 def vertex(x, y):
@@ -104,24 +149,21 @@ def main():
     print("command: `/usr/bin/python3 validation/sheared/optimum_pd.py build/screwflow > "
           "validation/sheared/optimum_pd.md` (estimators and options in the script's header)")
     print()
-    print("| screw friction | DEM V_a/(ω r_b) at p/d = 1 ... 5 (mean of 2 replicas) | DEM optimum (parabola) ± se | "
-          "seed 1 / seed 2 alone | spline max | sheared optimum | sheared V_a/(ω r_b) there | sheared − DEM | "
-          "sheared at p/d = 1 ... 5 | its parabola estimate (bias) | DEM, bias-corrected | "
-          "sheared − corrected DEM | within 0.1 | rigid plug optimum (status) | rigid − corrected DEM |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| screw friction | DEM V_a/(ω r_b) by p/d (mean of 2 replicas) | parabola through p/d | "
+          "DEM optimum (parabola) ± se | seed 1 / seed 2 alone | whole p/d only | spline max | sheared optimum | "
+          "sheared V_a/(ω r_b) there | sheared − DEM | sheared at the parabola's p/d | its parabola estimate (bias) | "
+          "DEM, bias-corrected | sheared − corrected DEM | within 0.1 of both | rigid plug optimum (status) | "
+          "rigid − corrected DEM |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for mu in MUS:
-        reps = [load(f"pd{pd}_mu{mu}") for pd in PDS]
-        mean = [sum(v for v, _ in r) / len(r) for r in reps]
-        se = []
-        for r in reps:
-            if len(r) == 2:
-                se.append(max(abs(r[0][0] - r[1][0]) / 2, math.hypot(r[0][1], r[1][1]) / 2))
-            else:
-                se.append(r[0][1])
-        k = int(np.argmax(mean))
-        k = min(max(k, 1), len(PDS) - 2)
-        idx = [k - 1, k, k + 1]
-        xs = [PDS[i] for i in idx]
+        pts = dem_points(mu)
+        xs_all = [x for x, _ in pts]
+        reps = [r for _, r in pts]
+        stats = [mean_se(r) for r in reps]
+        mean = [m for m, _ in stats]
+        se = [e for _, e in stats]
+        idx = peak_triple(xs_all, mean)
+        xs = [xs_all[i] for i in idx]
         x_dem = vertex(xs, [mean[i] for i in idx])
         draws = rng.normal([mean[i] for i in idx], [se[i] for i in idx], size=(20000, 3))
         vs = np.array([vertex(xs, d) for d in draws])
@@ -131,23 +173,27 @@ def main():
         for j in range(2):
             if all(len(reps[i]) > j for i in idx):
                 alone.append(f"{vertex(xs, [reps[i][j][0] for i in idx]):.2f}")
-        x_spl = spline_max(PDS, mean)
-        sh = optimize(exe, os.path.join(CAMPAIGN, f"pd1_mu{mu}", "case.toml"),
-                      ["--set", "model.kinematics=sheared"])
-        rp = optimize(exe, os.path.join(CAMPAIGN, f"pd1_mu{mu}", "case.toml"), [])
-        x_sh = sh["optimum"]["pitch_ratio"]
+        whole = [i for i, x in enumerate(xs_all) if x in PDS]
+        widx = [whole[i] for i in peak_triple([xs_all[i] for i in whole], [mean[i] for i in whole])]
+        x_whole = vertex([xs_all[i] for i in widx], [mean[i] for i in widx])
+        x_spl = spline_max(xs_all, mean)
         case = os.path.join(CAMPAIGN, f"pd1_mu{mu}", "case.toml")
-        va_m = [solve_va(exe, case, pd, ["--set", "model.kinematics=sheared"]) for pd in PDS]
-        x_sh_est = vertex(xs, [va_m[i] for i in idx])
+        sh = optimize(exe, case, ["--set", "model.kinematics=sheared"])
+        rp = optimize(exe, case, [])
+        x_sh = sh["optimum"]["pitch_ratio"]
+        va_m = [solve_va(exe, case, x, ["--set", "model.kinematics=sheared"]) for x in xs]
+        x_sh_est = vertex(xs, va_m)
         bias = x_sh_est - x_sh
         x_dem_c = x_dem - bias
         x_rp = rp["optimum"]["pitch_ratio"]
         va_sh = sh["result"]["scaled_axial_velocity"]
-        print(f"| {mu} | {', '.join(f'{v:.4f}' for v in mean)} | {x_dem:.2f} ± {x_se:.2f} | {' / '.join(alone)} | "
-              f"{x_spl:.2f} | {x_sh:.2f} ({sh['result']['status']}, {sh['evaluations']} evaluations) | "
-              f"{va_sh:.4f} | {x_sh - x_dem:+.2f} | "
-              f"{', '.join(f'{v:.4f}' for v in va_m)} | {x_sh_est:.2f} ({bias:+.2f}) | {x_dem_c:.2f} ± {x_se:.2f} | "
-              f"{x_sh - x_dem_c:+.2f} | {'yes' if abs(x_sh - x_dem_c) <= 0.1 else 'no'} | "
+        dem_txt = ", ".join(f"{x:g}: {m:.4f}" for x, m in zip(xs_all, mean))
+        print(f"| {mu} | {dem_txt} | {', '.join(f'{x:g}' for x in xs)} | {x_dem:.2f} ± {x_se:.2f} | "
+              f"{' / '.join(alone)} | {x_whole:.2f} | {x_spl:.2f} | "
+              f"{x_sh:.2f} ({sh['result']['status']}, {sh['evaluations']} evaluations) | {va_sh:.4f} | "
+              f"{x_sh - x_dem:+.2f} | {', '.join(f'{v:.4f}' for v in va_m)} | {x_sh_est:.2f} ({bias:+.2f}) | "
+              f"{x_dem_c:.2f} ± {x_se:.2f} | {x_sh - x_dem_c:+.2f} | "
+              f"{'yes' if abs(x_sh - x_dem) <= 0.1 and abs(x_sh - x_dem_c) <= 0.1 else 'no'} | "
               f"{x_rp:.2f} ({rp['result']['status']}) | {x_rp - x_dem_c:+.2f} |")
         sys.stdout.flush()
     print()
