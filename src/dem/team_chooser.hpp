@@ -5,7 +5,9 @@
 // scheduler has set aside for a time slice (milliseconds), so that the team can be slower than
 // one thread; the chooser measures it instead of guessing: every kCycle steps it times some
 // steps each way and runs the rest of the cycle the way with the lower median step time (wall
-// clock; a median, so that a list rebuild among the probes does not decide). Ties go to the team.
+// clock; a median, so that a list rebuild among the probes does not decide). One thread is chosen
+// only when clearly faster (by kMargin: a few probes on a loaded machine are noisy, and a wrong
+// choice of one thread costs up to half the speed, a wrong choice of the team at most kMargin).
 
 #include <algorithm>
 #include <array>
@@ -20,6 +22,7 @@ class TeamChooser {
   static constexpr int kBlock = 4, kBlocks = 4, kCycle = 512;
   static constexpr int kProbeSteps = kBlock * kBlocks;
   static constexpr int kSamples = (kBlock - 1) * kBlocks / 2;  // each way
+  static constexpr double kMargin = 0.85;  // one thread if its median < kMargin x the team's
 
   // The next step on one thread (true) or on the team.
   bool solo_next() const { return pos_ < kProbeSteps ? (pos_ / kBlock) % 2 == 0 : solo_; }
@@ -31,7 +34,7 @@ class TeamChooser {
     }
     ++pos_;
     if (pos_ == kProbeSteps) {
-      solo_ = median(solo_t_) < median(team_t_);
+      solo_ = median(solo_t_) < kMargin * median(team_t_);
       n_[0] = n_[1] = 0;
       ++decisions_;
       solo_decisions_ += solo_ ? 1 : 0;

@@ -162,6 +162,8 @@ TEST_CASE("The team chooser runs the way with the lower median probe time", "[de
   CHECK(!decide(1.0, 0.55));  // an idle machine: the team is faster
   CHECK(decide(1.0, 3.5));    // a busy neighbour: one thread is faster
   CHECK(!decide(1.0, 1.0));   // a tie goes to the team
+  CHECK(!decide(1.0, 1.1));   // and so does a team slower by less than the margin
+  CHECK(decide(1.0, 1.0 / TeamChooser::kMargin + 0.05));
 }
 
 TEST_CASE("Several threads follow the one-thread trajectory to round-off", "[dem][threads]") {
