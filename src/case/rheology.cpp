@@ -267,7 +267,7 @@ void resolve_wall_law(CaseSpec& c, const std::string& file, TableEntry& table) {
   const std::string law_name = use_rate ? "\"layer-rate\"" : "\"layer\"";
   if (use_rate && !(b.particle_diameter_m > 0))
     throw InputError(file, "model.wall_law", law_name,
-                     "needs the grain size d_p of E = (s.D.s) d_p / |s|: give "
+                     "needs the grain size d_p of E = (s_hat.D.s_hat) d_p / |s|: give "
                      "material.particle_diameter (m) or a [dem] section");
   const bool any_given =
       std::any_of(given, given + 4, [](const Given& g) { return !g.second->empty(); });
@@ -356,9 +356,37 @@ void read_bulk_rheology_keys(Section& s, MaterialRheology& m) {
   m.flight_rate = read_curve(s, "flight_strain_rate_slip_limit", false);
 }
 
+namespace {
+
+// The wall-layer keys act only on the sheared model; with the rigid plug they would be ignored.
+void reject_wall_law_without_sheared(const CaseSpec& c, const std::string& file) {
+  if (c.model.wall_layer_law)
+    throw InputError(file, "model.wall_law", c.model.wall_layer_rate ? "layer-rate" : "layer",
+                     "applies only to model.kinematics = \"sheared\"");
+  const MaterialRheology& m = c.material_rheology;
+  const std::pair<const SlipLimitCurve*, const char*> curves[] = {
+      {&m.wall_lateral, "wall_lateral_slip_limit"},
+      {&m.barrel_lateral, "barrel_lateral_slip_limit"},
+      {&m.shaft_lateral, "shaft_lateral_slip_limit"},
+      {&m.flight_lateral, "flight_lateral_slip_limit"},
+      {&m.wall_rate, "wall_strain_rate_slip_limit"},
+      {&m.barrel_rate, "barrel_strain_rate_slip_limit"},
+      {&m.shaft_rate, "shaft_strain_rate_slip_limit"},
+      {&m.flight_rate, "flight_strain_rate_slip_limit"}};
+  for (const auto& [curve, key] : curves)
+    if (!curve->empty())
+      throw InputError(file, std::string("material.") + key, "[[...]]",
+                       "a wall-layer curve applies only to model.kinematics = \"sheared\"");
+}
+
+}  // namespace
+
 void resolve_bulk_rheology(CaseSpec& c) {
-  if (c.model.kinematics != Kinematics::sheared) return;
   const std::string file = c.source.empty() ? "(case)" : c.source;
+  if (c.model.kinematics != Kinematics::sheared) {
+    reject_wall_law_without_sheared(c, file);
+    return;
+  }
   BulkRheology& b = c.model.rheology;
   const MaterialRheology& m = c.material_rheology;
   b.present = true;

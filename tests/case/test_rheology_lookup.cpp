@@ -187,6 +187,16 @@ TEST_CASE("BadWallLawInputNamesTheFileKeyValueAndRule", "[io][rheology]") {
     CHECK(e.key() == "model.wall_law");
   }
   {
+    // The rigid plug has no wall layer: the keys would be ignored, so they are refused.
+    const auto e = error_of(kSheared, {"model.kinematics=rigid-plug", layer});
+    CHECK(e.key() == "model.wall_law");
+    CHECK(e.rule().find("sheared") != std::string::npos);
+    const auto f = error_of(kSheared, {"model.kinematics=rigid-plug",
+                                       "material.barrel_strain_rate_slip_limit=[[0, 0.2]]"});
+    CHECK(f.key() == "material.barrel_strain_rate_slip_limit");
+    CHECK(f.rule().find("sheared") != std::string::npos);
+  }
+  {
     const std::string no_dem = kSheared;
     const auto e = error_of(no_dem.substr(0, no_dem.find("[dem]")), {"material.mu_s=0.4", layer});
     CHECK(e.key() == "model.wall_law");
