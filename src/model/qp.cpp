@@ -448,6 +448,9 @@ struct QpSolver::Work {
   std::vector<double> x, u_bound, u_row, minus_g, lower_or_zero, v_rows, v_bounds, e_rows;
   std::vector<double> r_stat, dx, dv_rows, dv_bounds, normal, z, zeros;
   bool nonzero_lower = false;  // some l_i is finite and nonzero
+  // The problem of the last solve and whether it ended optimal: derivative() needs both.
+  const QpProblem* last_problem = nullptr;
+  bool last_optimal = false;
 };
 
 QpSolver::QpSolver() : w_(std::make_unique<Work>()) {}
@@ -663,6 +666,8 @@ QpStatus QpSolver::solve(const QpProblem& p, const std::vector<int>* warm, QpSol
   auto finish = [&](QpStatus st) {
     out.status = st;
     out.iterations = iterations;
+    W.last_problem = &p;
+    W.last_optimal = st == QpStatus::optimal;
     if (st != QpStatus::optimal) return st;
     out.x.assign(x.begin(), x.end());
     double f = 0;
@@ -759,9 +764,14 @@ QpStatus QpSolver::solve(const QpProblem& p, const std::vector<int>* warm, QpSol
 void QpSolver::derivative(const QpProblem& p, const std::vector<double>& db, QpSolution& d) {
   Work& W = *w_;
   Kkt& kkt = W.kkt;
-  if (!kkt.reset(p, true))
+  if (&p != W.last_problem || !kkt.reset(p, true))
     throw std::logic_error("QpSolver::derivative: p is not the problem of the last solve");
-  if (!kkt.valid()) kkt.factor();
+  if (!W.last_optimal)
+    throw std::logic_error("QpSolver::derivative: the last solve did not end optimal");
+  if (db.size() != static_cast<std::size_t>(p.rows))
+    throw std::logic_error("QpSolver::derivative: db needs one entry per row");
+  if (!kkt.valid() && !kkt.factor())
+    throw std::logic_error("QpSolver::derivative: the working set's KKT matrix is singular");
   // G dx + N dv = 0, N^T dx = db on the working set (zero on its bounds): du = -dv.
   const auto un = static_cast<std::size_t>(p.n);
   W.zeros.assign(un, 0.0);

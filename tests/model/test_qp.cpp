@@ -109,4 +109,15 @@ TEST_CASE("QpDerivativeIsTheChangeOfTheSolutionWithTheRightHandSide", "[model][q
   for (int i = 0; i < 2; ++i)
     CHECK(dq.x[i] == Approx((moved.x[i] - base.x[i]) / 0.5).epsilon(1e-12));
   CHECK(dq.row_dual[0] == Approx((moved.row_dual[0] - base.row_dual[0]) / 0.5).epsilon(1e-12));
+  CHECK_THROWS_AS(s.derivative(q, {1.0, 2.0}, dq), std::logic_error);  // one entry per row
+  // Another problem of the same size solved since: p's factorisation is gone.
+  QpProblem same_size = p;
+  REQUIRE(s.solve(p, nullptr, at1) == QpStatus::optimal);
+  REQUIRE(s.solve(same_size, nullptr, at1) == QpStatus::optimal);
+  CHECK_THROWS_AS(s.derivative(p, {1.0}, d), std::logic_error);
+  // A last solve that did not end optimal has no optimal working set to differentiate.
+  QpProblem infeasible = p;
+  infeasible.b = {-1.0};  // x >= 0 cannot sum to -1
+  REQUIRE(s.solve(infeasible, nullptr, at1) == QpStatus::infeasible);
+  CHECK_THROWS_AS(s.derivative(infeasible, {1.0}, d), std::logic_error);
 }
