@@ -127,9 +127,9 @@ void add_rheometry_command(CLI::App& app) {
   sub->add_flag("--no-wall", a->no_wall, "Skip the wall-shear cells");
   sub->add_flag("--no-bulk", a->no_bulk, "Skip the simple-shear cells (no bulk fit)");
   sub->add_option("--wall-lateral-ratios", a->lateral_ratios,
-                  "Wall cells with the mean lateral stress held at K times the wall normal stress "
-                  "(a barostat on the period), one series per K, in addition to the uncontrolled "
-                  "cells; K in [0.1, 10]")
+                  "Wall cells with the mean lateral stress held at K times the imposed wall normal "
+                  "stress (a barostat on the period), one series per K, in addition to the "
+                  "uncontrolled cells; K in [0.1, 10]")
       ->delimiter(',')
       ->type_name("K1,...");
   sub->add_option("--wall-lateral-direction", a->lateral_direction,
@@ -202,8 +202,22 @@ void add_rheometry_command(CLI::App& app) {
       const std::string csv_path = a->out + "/points.csv";
       std::vector<rheometry::Row> rows;
       if (a->resume && std::filesystem::exists(csv_path))
-        for (auto& w : rheometry::parse_csv(read_text(csv_path), csv_path))
-          if (w.r.status == rheometry::RunStatus::completed) rows.push_back(std::move(w));
+        for (auto& w : rheometry::parse_csv(read_text(csv_path), csv_path)) {
+          if (w.r.status != rheometry::RunStatus::completed) continue;
+          // A finished cell counts only if it ran at the normal stress this run imposes, or it
+          // would be averaged with the new ones. points.csv keeps the measured normal stress,
+          // which the barostat holds within a few per cent of the imposed one: a factor 1.5
+          // apart means another --pressure or --wall-stiffness-number.
+          const double want = w.kind == "wall" ? wall_pressure : pressure;
+          const double ratio = w.r.normal_stress_pa / want;
+          if (!(ratio > 1 / 1.5 && ratio < 1.5))
+            bad(
+                fmt::format("--resume: {} holds {} cells at a normal stress of {:.4g} Pa, this "
+                            "run imposes {:.4g} Pa (another --pressure or "
+                            "--wall-stiffness-number); use another --out",
+                            csv_path, w.kind, w.r.normal_stress_pa, want));
+          rows.push_back(std::move(w));
+        }
 
       // The jobs: every (point, replica) of the bulk, then of every wall with friction.
       struct Surface {

@@ -64,6 +64,7 @@ const char* const kColumns[] = {"kind",
 constexpr int kNumColumns = sizeof kColumns / sizeof kColumns[0];
 // The files written before the lateral columns were added end at profile_u_m_s.
 constexpr int kNumOldColumns = 30;
+static_assert(kNumColumns == kNumOldColumns + 8, "parse_csv reads the lateral columns 30 - 37");
 
 std::string header_of(int columns) {
   std::string s;
@@ -318,28 +319,33 @@ std::string rheology_toml(const CaseSpec& c, const Protocol& p, const Summary& s
   o << "replicas = " << p.replicas << "\n";
   o << "transient_strain = " << g(p.transient_strain) << "\n";
   o << "average_strain = " << g(p.average_strain) << "\n";
-  o << "cpu_seconds = " << g(s.cpu_seconds) << "\n\n[bulk]\n";
-  const char* names[] = {"mu_s", "mu_2", "I_0"};
-  for (int q = 0; q < 3; ++q)
-    o << names[q] << " = " << g(s.mu.value[q]) << "\n"
-      << names[q] << "_se = " << g(s.mu.se[q]) << "\n";
-  fit_keys(o, "mu", s.mu);
-  o << "phi_0 = " << g(s.phi.value[0]) << "\nphi_0_se = " << g(s.phi.se[0]) << "\n";
-  o << "phi_slope = " << g(s.phi.value[1]) << "   # phi = phi_0 - phi_slope I\n";
-  o << "phi_slope_se = " << g(s.phi.se[1]) << "\n";
-  fit_keys(o, "phi", s.phi);
-  o << "points_I = [";
-  for (std::size_t q = 0; q < s.bulk.size(); ++q)
-    o << (q ? ", " : "") << g(s.bulk[q].inertial_number);
-  o << "]\npoints_mu = [";
-  for (std::size_t q = 0; q < s.bulk.size(); ++q) o << (q ? ", " : "") << g(s.bulk[q].mu);
-  o << "]\npoints_mu_se = [";
-  for (std::size_t q = 0; q < s.bulk.size(); ++q) o << (q ? ", " : "") << g(s.bulk[q].mu_se);
-  o << "]\npoints_phi = [";
-  for (std::size_t q = 0; q < s.bulk.size(); ++q) o << (q ? ", " : "") << g(s.bulk[q].phi);
-  o << "]\npoints_phi_se = [";
-  for (std::size_t q = 0; q < s.bulk.size(); ++q) o << (q ? ", " : "") << g(s.bulk[q].phi_se);
-  o << "]\n";
+  o << "cpu_seconds = " << g(s.cpu_seconds) << "\n\n";
+  if (s.bulk.empty()) {
+    o << "# no simple-shear cells in this run (--no-bulk): no [bulk] section\n";
+  } else {
+    o << "[bulk]\n";
+    const char* names[] = {"mu_s", "mu_2", "I_0"};
+    for (int q = 0; q < 3; ++q)
+      o << names[q] << " = " << g(s.mu.value[q]) << "\n"
+        << names[q] << "_se = " << g(s.mu.se[q]) << "\n";
+    fit_keys(o, "mu", s.mu);
+    o << "phi_0 = " << g(s.phi.value[0]) << "\nphi_0_se = " << g(s.phi.se[0]) << "\n";
+    o << "phi_slope = " << g(s.phi.value[1]) << "   # phi = phi_0 - phi_slope I\n";
+    o << "phi_slope_se = " << g(s.phi.se[1]) << "\n";
+    fit_keys(o, "phi", s.phi);
+    o << "points_I = [";
+    for (std::size_t q = 0; q < s.bulk.size(); ++q)
+      o << (q ? ", " : "") << g(s.bulk[q].inertial_number);
+    o << "]\npoints_mu = [";
+    for (std::size_t q = 0; q < s.bulk.size(); ++q) o << (q ? ", " : "") << g(s.bulk[q].mu);
+    o << "]\npoints_mu_se = [";
+    for (std::size_t q = 0; q < s.bulk.size(); ++q) o << (q ? ", " : "") << g(s.bulk[q].mu_se);
+    o << "]\npoints_phi = [";
+    for (std::size_t q = 0; q < s.bulk.size(); ++q) o << (q ? ", " : "") << g(s.bulk[q].phi);
+    o << "]\npoints_phi_se = [";
+    for (std::size_t q = 0; q < s.bulk.size(); ++q) o << (q ? ", " : "") << g(s.bulk[q].phi_se);
+    o << "]\n";
+  }
   for (const WallSummary& w : s.walls) {
     o << "\n[wall." << w.surface << "]\n";
     o << "friction = " << g(w.friction) << "\n";

@@ -48,6 +48,14 @@ TEST_CASE("screwflow rheometry --resume skips the finished rows", "[rheometry][c
   const std::string after = slurp((dir / "points.csv").string());
   CHECK(after.substr(0, before.size()) == before);  // the three old rows, untouched
   CHECK(rheometry::parse_csv(after, "points.csv").size() == 4);
+  // Rows measured at another normal stress are not mixed with new ones.
+  std::string at_1000 = kQuick;
+  at_1000.replace(at_1000.find("--pressure 428"), 14, "--pressure 1000");
+  const CliRun other =
+      run_cli("rheometry " + kCase + " --out " + dir.string() + at_1000 + " --no-wall --resume");
+  CHECK(other.status == 2);
+  CHECK(other.err.find("normal stress") != std::string::npos);
+  CHECK(slurp((dir / "points.csv").string()) == after);
   std::filesystem::remove_all(dir);
 }
 
