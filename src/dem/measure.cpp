@@ -394,7 +394,6 @@ void Measurement::map_result(MeasuredFields& out) const {
     Derived d;
     if (!(n > 0) || !(V > 0)) return d;
     d.phi = q[kMapVolume] / (V * n);
-    double kin = 0;
     // Kinetic stress sum m v'_a v'_b about the bin's mean velocity (rr, tt, zz, rt, rz, tz).
     std::array<double, 6> k{};
     const double m = q[kMapMass];
@@ -404,13 +403,11 @@ void Measurement::map_result(MeasuredFields& out) const {
       d.vt = q[kMapMvt] / m;
       d.vz = q[kMapMvz] / m;
       d.om = q[kMapMomega] / m;
-      kin = (q[kMapMvr2] - q[kMapMvr] * d.vr) + (q[kMapMvt2] - q[kMapMvt] * d.vt) +
-            (q[kMapMvz2] - q[kMapMvz] * d.vz);
       k = {q[kMapMvr2] - q[kMapMvr] * d.vr,  q[kMapMvt2] - q[kMapMvt] * d.vt,
            q[kMapMvz2] - q[kMapMvz] * d.vz,  q[kMapMvrvt] - q[kMapMvr] * d.vt,
            q[kMapMvrvz] - q[kMapMvr] * d.vz, q[kMapMvtvz] - q[kMapMvt] * d.vz};
     }
-    d.pressure = (q[kMapVir] + kin) / (3.0 * V * n);
+    d.pressure = (q[kMapVir] + (k[0] + k[1] + k[2])) / (3.0 * V * n);
     const int vir[6] = {kMapVirRR, kMapVirTT, kMapVirZZ, kMapVirRT, kMapVirRZ, kMapVirTZ};
     for (int c = 0; c < 6; ++c) d.sigma[c] = (q[vir[c]] + k[c]) / (V * n);
     return d;

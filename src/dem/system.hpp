@@ -21,7 +21,7 @@
 // part order, walls and gravity added. The same thread count therefore gives bit-identical
 // results, whichever thread computes a part. A step runs its parts either on a team of threads-1
 // workers made by the System (std::thread), one dispatch per step with two barriers and the
-// closing one (three more on a rebuild), or all on the calling thread, part after part, when
+// closing one (four more on a rebuild, one per phase of the list build), or all on the calling thread, part after part, when
 // timing shows the team to be slower (another process busy on a core: TeamChooser). Waiting
 // threads spin for some tens of microseconds and then sleep (a condition variable), so that a
 // step never burns a core another process needs.

@@ -22,6 +22,7 @@ class TeamChooser {
   static constexpr int kBlock = 4, kBlocks = 4, kCycle = 512;
   static constexpr int kProbeSteps = kBlock * kBlocks;
   static constexpr int kSamples = (kBlock - 1) * kBlocks / 2;  // each way
+  static_assert(kBlocks % 2 == 0, "the blocks alternate: as many of each kind");
   static constexpr double kMargin = 0.85;  // one thread if its median < kMargin x the team's
 
   // The next step on one thread (true) or on the team.

@@ -12,7 +12,8 @@
 // included, and of the period (the same overdamped law, its rate capped at lateral_rate_cap).
 // Neighbours: all pairs closer
 // than R_i + R_j + skin at the last build (O(N^2) build, for cells of up to a few thousand
-// particles), rebuilt when 2 max |displacement| + |shift change| + |Ly change| + radius growth
+// particles), rebuilt when 2 max |displacement| + |shift change| + |Ly change| + |Lx change| + |Lz change| + radius
+// growth
 // reaches the skin; the tangential history of each pair is carried over. After prepare(), step()
 // allocates nothing unless the list outgrows its capacity.
 

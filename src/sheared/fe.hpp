@@ -18,7 +18,7 @@ struct WallSpec {
   // The wall-layer law: empty, Coulomb at friction; else mu_w = smooth_min(friction, f(K)),
   // K = sigma_ss / sigma_nn at the wall point (wall_friction in fe.cpp).
   Curve lateral;
-  // Or f(E), E = (s.D.s) d_p / |s| the in-plane strain rate along the slip over the slip (not both).
+  // Or f(E), E = (s_hat.D.s_hat) d_p / |s| the in-plane strain rate along the slip over the slip (not both).
   Curve rate;
 };
 

@@ -464,7 +464,7 @@ std::string validate(const Options& o) {
       const SlipCurve& c = k < 3 ? walls[k]->lateral : walls[k - 3]->strain_rate;
       if (k >= 3 && !c.empty() && !(o.particle_diameter_m > 0))
         return rule("particle_diameter_m", o.particle_diameter_m,
-                    "> 0 with a strain-rate wall-layer law (E = (s.D.s) d_p / |s|)");
+                    "> 0 with a strain-rate wall-layer law (E = (s_hat.D.s_hat) d_p / |s|)");
       const std::string name = names[k];
       if (c.ratio.size() != c.slip_limit.size())
         return name + ": ratio and slip_limit must have the same length (" +

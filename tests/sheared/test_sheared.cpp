@@ -641,7 +641,7 @@ TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheWallLayerLaw", "[sheared][
 }
 
 TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheStrainRateWallLaw", "[sheared][wall-law]") {
-  // As above with f(E), E = (s.D.s) d_p / |s| (regularised), on every wall; the state's E spans the
+  // As above with f(E), E = (s_hat.D.s_hat) d_p / |s| (regularised), on every wall; the state's E spans the
   // curve's kinks and its crossings of the contact friction.
   namespace d = sh::detail;
   d::Mesh m;

@@ -69,7 +69,7 @@ struct Wall {
   // Empty: mu_w = friction.
   SlipCurve lateral;
   // Or (not both on one wall) the same law in the wall layer's in-plane strain rate along the
-  // slip, E = (s.D.s) d_p / |s|, s the slip velocity, D the strain rate, compression negative
+  // slip, E = (s_hat.D.s_hat) d_p / |s|, s the slip velocity, D the strain rate, compression negative
   // (ratio = E); needs particle_diameter_m.
   SlipCurve strain_rate;
 };
@@ -175,7 +175,7 @@ struct Result {
   double mean_k_barrel = 0.0, mean_k_shaft = 0.0, mean_k_leading = 0.0, mean_k_trailing = 0.0;
   double mean_k_perp_barrel = 0.0, mean_k_perp_shaft = 0.0;
   double mean_k_perp_leading = 0.0, mean_k_perp_trailing = 0.0;
-  // The same for E = (s.D.s) d_p / |s| (0 without particle_diameter_m).
+  // The same for E = (s_hat.D.s_hat) d_p / |s| (0 without particle_diameter_m).
   double mean_e_barrel = 0.0, mean_e_shaft = 0.0, mean_e_leading = 0.0, mean_e_trailing = 0.0;
   // Every wall quadrature point (3 per element edge), for profiles along the walls.
   struct WallPoint {
@@ -186,7 +186,7 @@ struct Result {
     double shear_stress = 0.0;     // |friction traction|, same scale
     double friction = 0.0;         // mu_w of the wall law at the point
     double k = 0.0, k_perp = 0.0;  // sigma_ss / sigma_nn, sigma_pp / sigma_nn
-    double e = 0.0;                // (s.D.s) d_p / |s| (0 without particle_diameter_m)
+    double e = 0.0;                // (s_hat.D.s_hat) d_p / |s| (0 without particle_diameter_m)
   };
   std::vector<WallPoint> wall_points;
 
