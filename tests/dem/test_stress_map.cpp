@@ -134,7 +134,8 @@ TEST_CASE("A producer's Cartesian per-particle virial is rotated into the local 
   m.begin_sample(0.0, 0);
   m.add_particle(x, v, 0.0004, 1e-6, s, 0.0, vir);
   m.end_sample();
-  const MapBin& b = m.result().map[0];
+  const MeasuredFields fields = m.result();  // kept: b refers into it
+  const MapBin& b = fields.map[0];
   const double V = b.volume_m3, d = psi - theta;
   CHECK(b.sigma_rr_pa * V == Approx(s * std::cos(d) * std::cos(d)).epsilon(1e-12));
   CHECK(b.sigma_tt_pa * V == Approx(s * std::sin(d) * std::sin(d)).epsilon(1e-12));
