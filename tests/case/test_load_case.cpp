@@ -3,9 +3,12 @@
 
 #include <catch2/catch.hpp>
 
+#include "case_text.hpp"
 #include "screwflow/case/case_io.hpp"
 
 using namespace screwflow;
+
+using namespace screwflow::testing;
 
 namespace {
 const char* kGood = R"(
@@ -25,22 +28,6 @@ flight = 0.2
 speed_rpm = 60
 )";
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto at = s.find(from);
-  REQUIRE(at != std::string::npos);
-  return s.replace(at, from.size(), to);
-}
-
-// The error for a modified case; checks it names the key.
-InputError error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
-  try {
-    parse_case(text, "x.toml", sets);
-  } catch (const InputError& e) {
-    return e;
-  }
-  FAIL("no InputError thrown");
-  throw;  // unreachable
-}
 }  // namespace
 
 TEST_CASE("AGoodCaseIsReadInSIUnits", "[io]") {
@@ -57,10 +44,10 @@ TEST_CASE("AGoodCaseIsReadInSIUnits", "[io]") {
 
 TEST_CASE("PitchAndPitchRatioDescribeTheSameScrew", "[io]") {
   const CaseSpec a = parse_case(kGood, "x.toml");
-  const CaseSpec b = parse_case(replace(kGood, "pitch = 0.076", "pitch_ratio = 2"), "x.toml");
+  const CaseSpec b = parse_case(replace_once(kGood, "pitch = 0.076", "pitch_ratio = 2"), "x.toml");
   CHECK(b.geometry.pitch_m == Approx(a.geometry.pitch_m).epsilon(1e-15));
   const CaseSpec r =
-      parse_case(replace(kGood, "speed_rpm = 60", "speed_rad_s = 6.283185307179586"), "x");
+      parse_case(replace_once(kGood, "speed_rpm = 60", "speed_rad_s = 6.283185307179586"), "x");
   CHECK(r.operation.speed_rad_s == Approx(a.operation.speed_rad_s).epsilon(1e-15));
 }
 
@@ -76,32 +63,34 @@ TEST_CASE("OverridesReplaceKeysAndAreCheckedLikeTheFile", "[io]") {
 }
 
 TEST_CASE("UnknownKeysAreRejectedWithASuggestion", "[io]") {
-  const InputError e = error_of(replace(kGood, "shaft = 0.1", "shaftt = 0.1\nshaft = 0.1"));
+  const InputError e = error_of(replace_once(kGood, "shaft = 0.1", "shaftt = 0.1\nshaft = 0.1"));
   CHECK(e.key() == "friction.shaftt");
   CHECK_THAT(e.rule(), Catch::Contains("did you mean 'friction.shaft'"));
-  CHECK(error_of(replace(kGood, "[operation]", "[operations]\nx=1\n[operation]")).key() ==
+  CHECK(error_of(replace_once(kGood, "[operation]", "[operations]\nx=1\n[operation]")).key() ==
         "operations");
 }
 
 TEST_CASE("WrongTypesMissingKeysAndImpossibleValuesNameKeyAndRule", "[io]") {
-  CHECK(error_of(replace(kGood, "barrel = 0.5", "barrel = \"high\"")).rule() == "must be a number");
-  CHECK(error_of(replace(kGood, "barrel = 0.5", "")).rule() == "is required");
-  CHECK(error_of(replace(kGood, "shaft_diameter = 0.013", "shaft_diameter = 0.04")).key() ==
+  CHECK(error_of(replace_once(kGood, "barrel = 0.5", "barrel = \"high\"")).rule() ==
+        "must be a number");
+  CHECK(error_of(replace_once(kGood, "barrel = 0.5", "")).rule() == "is required");
+  CHECK(error_of(replace_once(kGood, "shaft_diameter = 0.013", "shaft_diameter = 0.04")).key() ==
         "geometry.shaft_diameter");
-  CHECK(error_of(replace(kGood, "pitch = 0.076", "pitch = 0")).rule() == "must be > 0");
-  CHECK(error_of(replace(kGood, "pitch = 0.076", "pitch = -1")).key() == "geometry.pitch");
-  CHECK(error_of(replace(kGood, "solid_fraction = 0.6", "solid_fraction = 0")).rule() ==
+  CHECK(error_of(replace_once(kGood, "pitch = 0.076", "pitch = 0")).rule() == "must be > 0");
+  CHECK(error_of(replace_once(kGood, "pitch = 0.076", "pitch = -1")).key() == "geometry.pitch");
+  CHECK(error_of(replace_once(kGood, "solid_fraction = 0.6", "solid_fraction = 0")).rule() ==
         "must be in (0, 1]");
-  CHECK(error_of(replace(kGood, "solid_fraction = 0.6", "solid_fraction = 1.2")).key() ==
+  CHECK(error_of(replace_once(kGood, "solid_fraction = 0.6", "solid_fraction = 1.2")).key() ==
         "material.solid_fraction");
-  CHECK(parse_case(replace(kGood, "solid_fraction = 0.6", "solid_fraction = 1.0"), "x")
+  CHECK(parse_case(replace_once(kGood, "solid_fraction = 0.6", "solid_fraction = 1.0"), "x")
             .material.solid_fraction == 1.0);
-  CHECK(error_of(replace(kGood, "flight = 0.2", "flight = nan")).rule() ==
+  CHECK(error_of(replace_once(kGood, "flight = 0.2", "flight = nan")).rule() ==
         "must be a finite number");
-  CHECK(error_of(replace(kGood, "flight = 0.2", "flight = inf")).value() == "inf");
-  CHECK_THAT(error_of(replace(kGood, "pitch = 0.076", "pitch = 0.076\npitch_ratio = 2")).rule(),
-             Catch::Contains("not both"));
-  CHECK(error_of(replace(kGood, "[material]", "")).rule() != "");
+  CHECK(error_of(replace_once(kGood, "flight = 0.2", "flight = inf")).value() == "inf");
+  CHECK_THAT(
+      error_of(replace_once(kGood, "pitch = 0.076", "pitch = 0.076\npitch_ratio = 2")).rule(),
+      Catch::Contains("not both"));
+  CHECK(error_of(replace_once(kGood, "[material]", "")).rule() != "");
   CHECK_THAT(error_of(std::string(kGood) + "[model]\nclosure = \"isotropc\"\n").rule(),
              Catch::Contains("did you mean \"isotropic\""));
 }

@@ -9,10 +9,13 @@
 
 #include <catch2/catch.hpp>
 
+#include "case_text.hpp"
 #include "scratch.hpp"
 #include "screwflow/case/case_io.hpp"
 
 using namespace screwflow;
+
+using namespace screwflow::testing;
 
 namespace {
 
@@ -88,22 +91,6 @@ struct TableDir {
   }
 };
 
-std::string with(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  REQUIRE(at != std::string::npos);
-  return text.replace(at, from.size(), to);
-}
-
-InputError error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
-  try {
-    parse_case(text, "x.toml", sets);
-  } catch (const InputError& e) {
-    return e;
-  }
-  FAIL("no InputError thrown");
-  throw;  // unreachable
-}
-
 }  // namespace
 
 TEST_CASE("TheWallLawIsOffByDefaultAndTheTablesCurvesAreNotRead", "[io][rheology]") {
@@ -132,8 +119,8 @@ TEST_CASE("TheLayerLawTakesEachWallsCurveByItsContactFriction", "[io][rheology]"
       parse_case(kSheared, "x.toml", {"model.wall_law=layer", "friction.flight=0.4"});
   CHECK(d.model.rheology.flight_layer.empty());
   CHECK(d.model.rheology.wall_source.find("contact friction: shaft, flight") != std::string::npos);
-  const TableDir bare(
-      with(with(kTable, "lateral_ratio = [1, 2]", ""), "lateral_slip_limit = [0.22, 0.3]", ""));
+  const TableDir bare(replace_once(replace_once(kTable, "lateral_ratio = [1, 2]", ""),
+                                   "lateral_slip_limit = [0.22, 0.3]", ""));
   const CaseSpec e = parse_case(kSheared, "x.toml", {"model.wall_law=layer"});
   CHECK(e.model.rheology.flight_layer.empty());
   CHECK_FALSE(e.model.rheology.barrel_layer.empty());
@@ -203,8 +190,8 @@ TEST_CASE("BadWallLawInputNamesTheFileKeyValueAndRule", "[io][rheology]") {
     CHECK(e.rule().find("wall_lateral_slip_limit") != std::string::npos);
   }
   {
-    const TableDir bad(
-        with(kTable, "lateral_slip_limit = [0.18, 0.2, 0.38]", "lateral_slip_limit = [0.18, 0.2]"));
+    const TableDir bad(replace_once(kTable, "lateral_slip_limit = [0.18, 0.2, 0.38]",
+                                    "lateral_slip_limit = [0.18, 0.2]"));
     const auto e = error_of(kSheared, {layer});
     CHECK(e.file().find("rheology.toml") != std::string::npos);
     CHECK(e.key().find("lateral_slip_limit") != std::string::npos);
@@ -212,7 +199,7 @@ TEST_CASE("BadWallLawInputNamesTheFileKeyValueAndRule", "[io][rheology]") {
   }
   {
     const TableDir bad(
-        with(kTable, "lateral_ratio = [0.5, 1.0, 2.0]", "lateral_ratio = [0.5, 2.0, 1.0]"));
+        replace_once(kTable, "lateral_ratio = [0.5, 1.0, 2.0]", "lateral_ratio = [0.5, 2.0, 1.0]"));
     const auto e = error_of(kSheared, {layer});
     CHECK(e.key().find("lateral_ratio") != std::string::npos);
     CHECK(e.value() == "1");

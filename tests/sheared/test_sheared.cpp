@@ -18,6 +18,15 @@ using namespace screwflow;
 namespace sh = screwflow::sheared;
 
 namespace {
+// The graded 2 x 3 mesh of the Jacobian and wall-law tests: r in [0.34, 1], zeta in [0, 4].
+sh::detail::Mesh graded_test_mesh() {
+  sh::detail::Mesh m;
+  m.nr = 2;
+  m.nz = 3;
+  m.re = sh::detail::graded_edges(0.34, 1.0, 2, 2.0);
+  m.ze = sh::detail::graded_edges(0.0, 4.0, 3, 2.0);
+  return m;
+}
 
 // The campaign's reduced geometry: r_b = 19 mm, r_s = 6.5 mm, pitch p/d * 2 r_b.
 sh::Options campaign(double pitch_ratio, double mu_b, double mu_screw, double mu_bulk) {
@@ -262,11 +271,7 @@ TEST_CASE("TheAssembledJacobianMatchesCentralDifferences", "[sheared]") {
   // A random state on a graded 2 x 3 mesh with friction on every wall and a rate-dependent bulk:
   // every entry of the Jacobian against (F(x + h e_c) - F(x - h e_c)) / 2h.
   namespace d = sh::detail;
-  d::Mesh m;
-  m.nr = 2;
-  m.nz = 3;
-  m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
-  m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
+  const d::Mesh m = graded_test_mesh();
   const d::WallSpec walls[4] = {
       {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
   const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0);
@@ -542,11 +547,7 @@ TEST_CASE("KAtTheWallIsTheLateralStressRatioOfTheStressField", "[sheared][wall-l
   // and mu_w = smooth_min(0.5, f(K)), the friction traction mu_w P_n |s_hat|; the strain-rate
   // variable E = (s.D.s) d_p / (|s|^2 + delta^2)^(3/2) with the same D.
   namespace d = sh::detail;
-  d::Mesh m;
-  m.nr = 2;
-  m.nz = 3;
-  m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
-  m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
+  const d::Mesh m = graded_test_mesh();
   const double h = 4.0 / (2 * kPi), a = -0.6;
   d::WallSpec walls[4] = {
       {0.0, false, {}, {}}, {0.5, false, {}, {}}, {0.0, false, {}, {}}, {0.0, false, {}, {}}};
@@ -601,11 +602,7 @@ TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheWallLayerLaw", "[sheared][
   // The random state of the Jacobian test above, with a wall-layer curve on every wall whose K
   // range at the state's wall points covers its kinks and the crossings of the contact friction.
   namespace d = sh::detail;
-  d::Mesh m;
-  m.nr = 2;
-  m.nz = 3;
-  m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
-  m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
+  const d::Mesh m = graded_test_mesh();
   d::WallSpec walls[4] = {
       {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
   for (auto& w : walls) w.lateral = d::Curve{{0.8, 1.0, 1.2}, {0.1, 0.25, 0.7}};
@@ -644,11 +641,7 @@ TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheStrainRateWallLaw", "[shea
   // As above with f(E), E = (s_hat.D.s_hat) d_p / |s| (regularised), on every wall; the state's E spans the
   // curve's kinks and its crossings of the contact friction.
   namespace d = sh::detail;
-  d::Mesh m;
-  m.nr = 2;
-  m.nz = 3;
-  m.re = d::graded_edges(0.34, 1.0, 2, 2.0);
-  m.ze = d::graded_edges(0.0, 4.0, 3, 2.0);
+  const d::Mesh m = graded_test_mesh();
   d::WallSpec walls[4] = {
       {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
   for (auto& w : walls) w.rate = d::Curve{{-0.1, 0.0, 0.1}, {0.1, 0.25, 0.7}};
