@@ -105,27 +105,31 @@ std::string mismatch(const CaseSpec& c, const toml::table& key) {
   return {};
 }
 
-// A wall-layer curve [[x, f], ...] of [material]: at least one pair, x strictly increasing, f >= 0.
+// A wall-layer curve [[x, f], ...] of [material]: at least one pair, and the rules of
+// SlipLimitCurve::check() (x strictly increasing, f >= 0; opt_pairs has refused non-finite numbers).
 // lateral: the x values are the lateral stress ratio K (else the strain rate E), for the message.
 SlipLimitCurve read_curve(Section& s, const char* key, bool lateral = true) {
   SlipLimitCurve out;
   const auto pairs = s.opt_pairs(key);
   if (!pairs) return out;
   if (pairs->empty()) s.fail(key, "[]", "must hold at least one [K, f] pair");
-  for (std::size_t i = 0; i < pairs->size(); ++i) {
-    const auto [k, f] = (*pairs)[i];
-    if (i > 0 && !(k > out.ratio.back()))
-      s.fail(key, "[" + format_number(k) + ", " + format_number(f) + "]",
-             std::string(lateral ? "the lateral stress ratios K" : "the strain rates E") +
-                 " must be strictly increasing (after " + (lateral ? "K" : "E") + " = " +
-                 format_number(out.ratio.back()) + ")");
-    if (!(f >= 0))
-      s.fail(key, "[" + format_number(k) + ", " + format_number(f) + "]",
-             "the slip limit f must be >= 0");
-    out.ratio.push_back(k);
+  for (const auto& [x, f] : *pairs) {
+    out.ratio.push_back(x);
     out.slip_limit.push_back(f);
   }
-  return out;
+  const SlipLimitCheck bad = out.check();
+  if (bad.ok()) return out;
+  const std::size_t i = bad.index;
+  const std::string pair =
+      "[" + format_number(out.ratio[i]) + ", " + format_number(out.slip_limit[i]) + "]";
+  if (bad.broken == SlipLimitRule::increasing_ratio)
+    s.fail(key, pair,
+           std::string(lateral ? "the lateral stress ratios K" : "the strain rates E") +
+               " must be strictly increasing (after " + (lateral ? "K" : "E") + " = " +
+               format_number(out.ratio[i - 1]) + ")");
+  if (bad.broken == SlipLimitRule::valid_slip_limit)
+    s.fail(key, pair, "the slip limit f must be >= 0");
+  s.fail(key, pair, "must hold finite numbers");
 }
 
 // The numbers of array key in a rheology-table entry (integers or floats), or an empty vector when
@@ -149,25 +153,32 @@ std::vector<double> table_numbers(const toml::table& t, const char* key, const s
 }
 
 // The wall entry's lateral_ratio and lateral_slip_limit as a curve (empty when the entry has
-// neither), checked: equal lengths, ratio strictly increasing, slip limits >= 0.
+// neither), checked by SlipLimitCurve::check() (equal lengths, ratio strictly increasing, slip
+// limits >= 0; table_numbers has refused non-finite numbers).
 // (x_key, f_key): lateral_ratio and lateral_slip_limit, or strain_rate and strain_rate_slip_limit.
 SlipLimitCurve table_curve(const toml::table& wall, const std::string& path,
                            const std::string& where, const char* x_key, const char* f_key) {
   SlipLimitCurve c;
   c.ratio = table_numbers(wall, x_key, path, where);
   c.slip_limit = table_numbers(wall, f_key, path, where);
-  if (c.ratio.size() != c.slip_limit.size())
-    throw InputError(path, where + "." + f_key, std::to_string(c.slip_limit.size()) + " values",
-                     "must have as many values as " + std::string(x_key) + " (" +
-                         std::to_string(c.ratio.size()) + ")");
-  for (std::size_t i = 0; i < c.ratio.size(); ++i) {
-    if (i > 0 && !(c.ratio[i] > c.ratio[i - 1]))
+  const SlipLimitCheck bad = c.check();
+  const std::size_t i = bad.index;
+  switch (bad.broken) {
+    case SlipLimitRule::none:
+      return c;
+    case SlipLimitRule::equal_lengths:
+      throw InputError(path, where + "." + f_key, std::to_string(c.slip_limit.size()) + " values",
+                       "must have as many values as " + std::string(x_key) + " (" +
+                           std::to_string(c.ratio.size()) + ")");
+    case SlipLimitRule::finite_ratio:
+      throw InputError(path, where + "." + x_key, format_number(c.ratio[i]), "must be finite");
+    case SlipLimitRule::increasing_ratio:
       throw InputError(path, where + "." + x_key, format_number(c.ratio[i]),
                        "must be strictly increasing");
-    if (!(c.slip_limit[i] >= 0))
-      throw InputError(path, where + "." + f_key, format_number(c.slip_limit[i]), "must be >= 0");
+    case SlipLimitRule::valid_slip_limit:
+      break;
   }
-  return c;
+  throw InputError(path, where + "." + f_key, format_number(c.slip_limit[i]), "must be >= 0");
 }
 
 // The bundled rheology table, parsed, and the entry that matches the case's [dem] particles.

@@ -5,5 +5,6 @@ add_custom_target(screwflow_version_file
           -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/WriteVersion.cmake
   BYPRODUCTS ${_version_cpp}
   COMMENT "" VERBATIM)
-screwflow_add_module(core SOURCES geometry.cpp kinematics.cpp screw_mesh.cpp ${_version_cpp})
+screwflow_add_module(core SOURCES geometry.cpp kinematics.cpp screw_mesh.cpp slip_limit_curve.cpp
+                          ${_version_cpp})
 add_dependencies(screwflow_core screwflow_version_file)

@@ -25,13 +25,12 @@ sheared::Options options_of(const CaseSpec& c) {
   const BulkRheology& b = c.model.rheology;
   // model.wall_law = "layer" ("layer-rate"): mu_w = min(contact friction, f(K)) (f(E)) with the
   // curves resolved from [material] or the rheology table (empty: Coulomb at the contact friction).
-  auto curve = [](const SlipLimitCurve& s) { return sheared::SlipCurve{s.ratio, s.slip_limit}; };
   if (c.model.wall_layer_law) {
-    sheared::SlipCurve sheared::Wall::*var =
+    SlipLimitCurve sheared::Wall::*var =
         c.model.wall_layer_rate ? &sheared::Wall::strain_rate : &sheared::Wall::lateral;
-    o.barrel.*var = curve(b.barrel_layer);
-    o.shaft.*var = curve(b.shaft_layer);
-    o.flight.*var = curve(b.flight_layer);
+    o.barrel.*var = b.barrel_layer;
+    o.shaft.*var = b.shaft_layer;
+    o.flight.*var = b.flight_layer;
   }
   o.mu_s = b.mu_s;
   o.mu_2 = std::max(b.mu_2, b.mu_s);

@@ -147,7 +147,8 @@ struct Friction {
 
 template <class T>
 Friction<T> wall_friction(const T* q, const Helix& x, const Law& law, Side side, double mu,
-                          const Curve* lateral = nullptr, const Curve* rate = nullptr) {
+                          const SlipLimitCurve* lateral = nullptr,
+                          const SlipLimitCurve* rate = nullptr) {
   using std::sqrt;
   T tau[3][3], div;
   deviatoric_stress(q, x, law, tau, div);

@@ -17,9 +17,9 @@ struct WallSpec {
   bool no_slip = false;
   // The wall-layer law: empty, Coulomb at friction; else mu_w = smooth_min(friction, f(K)),
   // K = sigma_ss / sigma_nn at the wall point (wall_friction in fe.cpp).
-  Curve lateral;
+  SlipLimitCurve lateral;
   // Or f(E), E = (s_hat.D.s_hat) d_p / |s| the in-plane strain rate along the slip over the slip (not both).
-  Curve rate;
+  SlipLimitCurve rate;
 };
 
 struct Mesh {

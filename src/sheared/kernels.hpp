@@ -8,6 +8,8 @@
 #include <cmath>
 #include <vector>
 
+#include "screwflow/core/slip_limit_curve.hpp"
+
 namespace screwflow::sheared::detail {
 
 // Forward-mode dual number with N partial derivatives.
@@ -149,17 +151,15 @@ T soft_plus(const T& x, double w) {
 // each bracket a smooth ramp from 0 to k_{i+1} - k_i (monotone in K). At a kink the rounding
 // changes f by (m_i - m_{i-1}) w / 2; a point a distance d from every kink is within
 // sum |m| w^2 / (4 d) of the table's linear interpolation. One point: the constant f_0.
-struct Curve {
-  std::vector<double> k, f;
-  bool empty() const { return k.empty(); }
-};
-
+// (k_i, f_i) = (c.ratio[i], c.slip_limit[i]), a valid curve (SlipLimitCurve::check()).
 template <class T>
-T curve_value(const Curve& c, const T& kk, double w) {
-  T out = T(c.f.front());
-  for (std::size_t i = 0; i + 1 < c.k.size(); ++i) {
-    const double m = (c.f[i + 1] - c.f[i]) / (c.k[i + 1] - c.k[i]);
-    out = out + m * (soft_plus(kk - c.k[i], w) - soft_plus(kk - c.k[i + 1], w));
+T curve_value(const SlipLimitCurve& c, const T& kk, double w) {
+  const std::vector<double>& k = c.ratio;
+  const std::vector<double>& f = c.slip_limit;
+  T out = T(f.front());
+  for (std::size_t i = 0; i + 1 < k.size(); ++i) {
+    const double m = (f[i + 1] - f[i]) / (k[i + 1] - k[i]);
+    out = out + m * (soft_plus(kk - k[i], w) - soft_plus(kk - k[i + 1], w));
   }
   return out;
 }

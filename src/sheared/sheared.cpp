@@ -35,6 +35,27 @@ std::string rule(const char* field, double value, const char* what) {
   return os.str();
 }
 
+// Empty when the wall-layer curve is valid (SlipLimitCurve::check()), else its first broken rule
+// ("name.ratio = value: rule").
+std::string curve_rule(const std::string& name, const SlipLimitCurve& c) {
+  const SlipLimitCheck bad = c.check();
+  const std::size_t i = bad.index;
+  switch (bad.broken) {
+    case SlipLimitRule::none:
+      return {};
+    case SlipLimitRule::equal_lengths:
+      return name + ": ratio and slip_limit must have the same length (" +
+             std::to_string(c.ratio.size()) + " and " + std::to_string(c.slip_limit.size()) + ")";
+    case SlipLimitRule::finite_ratio:
+      return rule((name + ".ratio").c_str(), c.ratio[i], "finite");
+    case SlipLimitRule::increasing_ratio:
+      return rule((name + ".ratio").c_str(), c.ratio[i], "strictly increasing");
+    case SlipLimitRule::valid_slip_limit:
+      break;
+  }
+  return rule((name + ".slip_limit").c_str(), c.slip_limit[i], ">= 0 and finite");
+}
+
 double lead_of(const Options& o) {
   return o.lead_m >= 0.0 ? o.lead_m : o.geometry.pitch_m / (2.0 * kPi);
 }
@@ -461,22 +482,11 @@ std::string validate(const Options& o) {
       if (!walls[k]->lateral.empty() && !walls[k]->strain_rate.empty())
         return std::string(names[k]) + " and " + names[k + 3] + ": one wall-layer law per wall";
     for (int k = 0; k < 6; ++k) {
-      const SlipCurve& c = k < 3 ? walls[k]->lateral : walls[k - 3]->strain_rate;
+      const SlipLimitCurve& c = k < 3 ? walls[k]->lateral : walls[k - 3]->strain_rate;
       if (k >= 3 && !c.empty() && !(o.particle_diameter_m > 0))
         return rule("particle_diameter_m", o.particle_diameter_m,
                     "> 0 with a strain-rate wall-layer law (E = (s_hat.D.s_hat) d_p / |s|)");
-      const std::string name = names[k];
-      if (c.ratio.size() != c.slip_limit.size())
-        return name + ": ratio and slip_limit must have the same length (" +
-               std::to_string(c.ratio.size()) + " and " + std::to_string(c.slip_limit.size()) + ")";
-      for (std::size_t i = 0; i < c.ratio.size(); ++i) {
-        if (!std::isfinite(c.ratio[i]))
-          return rule((name + ".ratio").c_str(), c.ratio[i], "finite");
-        if (i > 0 && !(c.ratio[i] > c.ratio[i - 1]))
-          return rule((name + ".ratio").c_str(), c.ratio[i], "strictly increasing");
-        if (!(c.slip_limit[i] >= 0 && std::isfinite(c.slip_limit[i])))
-          return rule((name + ".slip_limit").c_str(), c.slip_limit[i], ">= 0 and finite");
-      }
+      if (auto bad = curve_rule(names[k], c); !bad.empty()) return bad;
     }
   }
   if (!(o.wall_ratio_width > 0)) return rule("wall_ratio_width", o.wall_ratio_width, "> 0");
@@ -534,12 +544,7 @@ Result solve(const Options& o) {
   mesh.re = detail::graded_edges(a, 1.0, o.cells_r, o.grading);
   mesh.ze = detail::graded_edges(0.0, lz, o.cells_zeta, o.grading);
   auto spec = [](const Wall& w) {
-    detail::WallSpec ws{w.friction, w.law == WallLaw::no_slip, {}, {}};
-    ws.lateral.k = w.lateral.ratio;
-    ws.lateral.f = w.lateral.slip_limit;
-    ws.rate.k = w.strain_rate.ratio;
-    ws.rate.f = w.strain_rate.slip_limit;
-    return ws;
+    return detail::WallSpec{w.friction, w.law == WallLaw::no_slip, w.lateral, w.strain_rate};
   };
   const detail::WallSpec walls[4] = {spec(o.shaft), spec(o.barrel), spec(o.flight), spec(o.flight)};
   detail::Problem problem(mesh, h, walls, lz);

@@ -480,27 +480,27 @@ double linear_table(const std::vector<double>& k, const std::vector<double>& f, 
   return f[i] + (f[i + 1] - f[i]) * (x - k[i]) / (k[i + 1] - k[i]);
 }
 
-sh::SlipCurve rising_curve() {
+SlipLimitCurve rising_curve() {
   // 0.2 up to K = 1, rising linearly to 0.4 at K = 2.5 (a provisional shape, not a measurement).
-  return sh::SlipCurve{{1.0, 2.5}, {0.2, 0.4}};
+  return SlipLimitCurve{{1.0, 2.5}, {0.2, 0.4}};
 }
 
 }  // namespace
 
 TEST_CASE("TheWallLayerCurveIsTheTableAwayFromItsKinksAndSmoothAtThem", "[sheared][wall-law]") {
   namespace d = sh::detail;
-  const d::Curve c{{0.5, 1.0, 2.5, 3.0}, {0.3, 0.2, 0.4, 0.4}};
+  const SlipLimitCurve c{{0.5, 1.0, 2.5, 3.0}, {0.3, 0.2, 0.4, 0.4}};
   const double w = 0.05;
   double slope_sum = 0.0;
-  for (std::size_t i = 0; i + 1 < c.k.size(); ++i)
-    slope_sum += std::abs((c.f[i + 1] - c.f[i]) / (c.k[i + 1] - c.k[i]));
+  for (std::size_t i = 0; i + 1 < c.ratio.size(); ++i)
+    slope_sum += std::abs((c.slip_limit[i + 1] - c.slip_limit[i]) / (c.ratio[i + 1] - c.ratio[i]));
   // Away from the kinks: within sum |m| w^2 / (4 d) of the linear table, d the distance to the
   // nearest kink; held constant (to the same bound) far outside the table.
   for (double x : {-3.0, 0.0, 0.3, 0.75, 1.4, 1.75, 2.2, 2.75, 4.0, 40.0}) {
     double dist = 1e300;
-    for (double k : c.k) dist = std::min(dist, std::abs(x - k));
+    for (double k : c.ratio) dist = std::min(dist, std::abs(x - k));
     INFO("K = " << x);
-    CHECK(std::abs(d::curve_value(c, x, w) - linear_table(c.k, c.f, x)) <=
+    CHECK(std::abs(d::curve_value(c, x, w) - linear_table(c.ratio, c.slip_limit, x)) <=
           slope_sum * w * w / (4 * dist) + 1e-15);
   }
   // At a kink: the rounding is (m_i - m_{i-1}) w / 2 (m the slopes either side), plus the other
@@ -508,7 +508,7 @@ TEST_CASE("TheWallLayerCurveIsTheTableAwayFromItsKinksAndSmoothAtThem", "[sheare
   CHECK(std::abs(d::curve_value(c, 1.0, w) - (0.2 + (0.4 / 3.0 + 0.2) * w / 2)) <=
         slope_sum * w * w / (4 * 0.5));
   // C1: the dual derivative against a central difference, at and next to every kink.
-  for (double k : c.k)
+  for (double k : c.ratio)
     for (double x : {k - 0.01, k, k + 0.01}) {
       d::Dual<1> kk(x);
       kk.d[0] = 1.0;
@@ -524,7 +524,7 @@ TEST_CASE("TheWallLayerCurveIsTheTableAwayFromItsKinksAndSmoothAtThem", "[sheare
   };
   CHECK(std::abs(slope(1.0 + 1e-4) - slope(1.0 - 1e-4)) < 1e-2);
   // One point: a constant.
-  const d::Curve one{{1.0}, {0.25}};
+  const SlipLimitCurve one{{1.0}, {0.25}};
   CHECK(d::curve_value(one, 7.0, w) == 0.25);
   // The smooth minimum: below min(a, b) by w / 2 where they are equal, by w^2 / (4 |a - b|) away.
   const double wm = 0.01;
@@ -551,7 +551,7 @@ TEST_CASE("KAtTheWallIsTheLateralStressRatioOfTheStressField", "[sheared][wall-l
   const double h = 4.0 / (2 * kPi), a = -0.6;
   d::WallSpec walls[4] = {
       {0.0, false, {}, {}}, {0.5, false, {}, {}}, {0.0, false, {}, {}}, {0.0, false, {}, {}}};
-  walls[1].lateral = d::Curve{{0.5, 1.0, 1.6}, {0.1, 0.25, 0.7}};
+  walls[1].lateral = SlipLimitCurve{{0.5, 1.0, 1.6}, {0.1, 0.25, 0.7}};
   const d::Problem p(m, h, walls, 4.0);
   d::Law law;
   law.newtonian = true;
@@ -605,7 +605,7 @@ TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheWallLayerLaw", "[sheared][
   const d::Mesh m = graded_test_mesh();
   d::WallSpec walls[4] = {
       {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
-  for (auto& w : walls) w.lateral = d::Curve{{0.8, 1.0, 1.2}, {0.1, 0.25, 0.7}};
+  for (auto& w : walls) w.lateral = SlipLimitCurve{{0.8, 1.0, 1.2}, {0.1, 0.25, 0.7}};
   const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0);
   d::Law law;
   law.mu_s = 0.38;
@@ -644,7 +644,7 @@ TEST_CASE("TheJacobianMatchesCentralDifferencesWithTheStrainRateWallLaw", "[shea
   const d::Mesh m = graded_test_mesh();
   d::WallSpec walls[4] = {
       {0.3, false, {}, {}}, {0.5, false, {}, {}}, {0.3, false, {}, {}}, {0.3, false, {}, {}}};
-  for (auto& w : walls) w.rate = d::Curve{{-0.1, 0.0, 0.1}, {0.1, 0.25, 0.7}};
+  for (auto& w : walls) w.rate = SlipLimitCurve{{-0.1, 0.0, 0.1}, {0.1, 0.25, 0.7}};
   const d::Problem p(m, 4.0 / (2 * kPi), walls, 4.0);
   d::Law law;
   law.mu_s = 0.38;
@@ -682,9 +682,9 @@ TEST_CASE("AConstantWallLayerCurveIsCoulombAtTheSmoothMinimum", "[sheared][wall-
   // (mu_c + f - sqrt((mu_c - f)^2 + w^2)) / 2, w = 0.01: the same solution as the law off with
   // those coefficients, and the exact power relation holds.
   auto with_law = campaign(2.0, 0.5, 0.3, 0.38);
-  with_law.barrel.lateral = sh::SlipCurve{{1.0}, {0.3}};
-  with_law.shaft.lateral = sh::SlipCurve{{1.0}, {0.2}};
-  with_law.flight.lateral = sh::SlipCurve{{1.0}, {0.2}};
+  with_law.barrel.lateral = SlipLimitCurve{{1.0}, {0.3}};
+  with_law.shaft.lateral = SlipLimitCurve{{1.0}, {0.2}};
+  with_law.flight.lateral = SlipLimitCurve{{1.0}, {0.2}};
   auto smin = [](double a, double b) {
     return 0.5 * (a + b - std::sqrt((a - b) * (a - b) + 1e-4));
   };
@@ -743,18 +743,18 @@ TEST_CASE("TheDischargeConvergesUnderMeshRefinementWithTheWallLayerLaw", "[shear
 
 TEST_CASE("ABadWallLayerCurveIsAFailedStatusNamingTheRule", "[sheared][wall-law]") {
   auto o = campaign(2.0, 0.5, 0.3, 0.38);
-  o.barrel.lateral = sh::SlipCurve{{1.0, 2.0}, {0.2}};
+  o.barrel.lateral = SlipLimitCurve{{1.0, 2.0}, {0.2}};
   CHECK(sh::validate(o).find("barrel.lateral") != std::string::npos);
-  o.barrel.lateral = sh::SlipCurve{{1.0, 1.0}, {0.2, 0.3}};
+  o.barrel.lateral = SlipLimitCurve{{1.0, 1.0}, {0.2, 0.3}};
   CHECK(sh::validate(o).find("strictly increasing") != std::string::npos);
-  o.barrel.lateral = sh::SlipCurve{};
-  o.flight.lateral = sh::SlipCurve{{1.0}, {-0.1}};
+  o.barrel.lateral = SlipLimitCurve{};
+  o.flight.lateral = SlipLimitCurve{{1.0}, {-0.1}};
   CHECK(sh::validate(o).find("flight.lateral.slip_limit") != std::string::npos);
-  o.flight.lateral = sh::SlipCurve{};
-  o.shaft.strain_rate = sh::SlipCurve{{0.0}, {0.2}};
+  o.flight.lateral = SlipLimitCurve{};
+  o.shaft.strain_rate = SlipLimitCurve{{0.0}, {0.2}};
   CHECK(sh::validate(o).find("particle_diameter_m") != std::string::npos);
   o.particle_diameter_m = 0.001;
   CHECK(sh::validate(o).empty());
-  o.shaft.lateral = sh::SlipCurve{{1.0}, {0.2}};
+  o.shaft.lateral = SlipLimitCurve{{1.0}, {0.2}};
   CHECK(sh::validate(o).find("one wall-layer law per wall") != std::string::npos);
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "screwflow/core/geometry.hpp"
+#include "screwflow/core/slip_limit_curve.hpp"
 
 namespace screwflow {
 
@@ -18,14 +19,6 @@ struct Material {
 // [material] mu_s, mu_2, I_0, particle_diameter: the bulk rheology for model.kinematics =
 // "sheared" (docs/sheared.md), mu(I) = mu_s + (mu_2 - mu_s) / (1 + I_0 / I). Unset: looked up in
 // cases/rheology.toml by the [dem] particle parameters.
-// A wall layer's slip limit f (wall shear / wall normal stress) against the lateral stress ratio K
-// at the wall (docs/sheared.md section 3): (ratio_i, slip_limit_i), ratio strictly increasing,
-// linear between, constant outside. Empty: no wall-layer law.
-struct SlipLimitCurve {
-  std::vector<double> ratio, slip_limit;
-  bool empty() const { return ratio.empty(); }
-};
-
 struct MaterialRheology {
   std::optional<double> mu_s, mu_2, inertial_i0;
   std::optional<double> particle_diameter_m;  // d_p for the inertial number (else dem's)

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "screwflow/core/geometry.hpp"
+#include "screwflow/core/slip_limit_curve.hpp"
 
 namespace screwflow::sheared {
 
@@ -51,27 +52,19 @@ enum class WallLaw {
   no_slip,  // the material moves with the wall (a test limit)
 };
 
-// A wall layer's slip limit (wall shear / wall normal stress at steady slip) against a stress
-// ratio: the piecewise-linear curve through (ratio_i, slip_limit_i), ratio strictly increasing,
-// held at its end values outside, its kinks rounded (Options::wall_ratio_width). One point: a
-// constant. Empty: no wall-layer law.
-struct SlipCurve {
-  std::vector<double> ratio, slip_limit;
-  bool empty() const { return ratio.empty(); }
-};
-
 struct Wall {
   double friction = 0.0;  // mu_c >= 0, the Coulomb limit |t_tangential| <= mu_w P_n
   WallLaw law = WallLaw::coulomb;
   // The wall-layer law (coulomb walls with friction > 0): mu_w = smooth min(friction, f(K)) at
   // every wall point, K = sigma_ss / sigma_nn the lateral stress ratio along the slip direction s
   // of the compressive stress sigma = P I - tau (n the wall normal); docs/sheared.md section 3.
-  // Empty: mu_w = friction.
-  SlipCurve lateral;
+  // f is the curve's table with its kinks rounded over Options::wall_ratio_width. Empty:
+  // mu_w = friction.
+  SlipLimitCurve lateral;
   // Or (not both on one wall) the same law in the wall layer's in-plane strain rate along the
   // slip, E = (s_hat.D.s_hat) d_p / |s|, s the slip velocity, D the strain rate, compression negative
   // (ratio = E); needs particle_diameter_m.
-  SlipCurve strain_rate;
+  SlipLimitCurve strain_rate;
 };
 
 struct Options {
