@@ -7,6 +7,7 @@
 // interrupted by SIGINT / SIGTERM / SIGHUP (points.csv keeps the finished rows; --resume skips them).
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -85,6 +86,438 @@ std::string key_of(const rheometry::Row& w) {
   return k;
 }
 
+// The three surfaces and their contact friction, in the order of the jobs and of rheology.toml.
+struct Surface {
+  const char* name;
+  double mu;
+};
+std::array<Surface, 3> surfaces_of(const CaseSpec& c) {
+  return {
+      {{"barrel", c.friction.barrel}, {"shaft", c.friction.shaft}, {"flight", c.friction.flight}}};
+}
+
+// The options' ranges, checked before any work (UsageError -> exit 2), in the order they are
+// reported.
+void check_options(const RheometryArgs& a) {
+  auto bad = [](const std::string& what) { throw UsageError(what); };
+  if (a.replicas < 1 || a.replicas > 100)
+    bad("--replicas = " + std::to_string(a.replicas) + ": must be in [1, 100]");
+  if (a.threads < 1 || a.threads > 256)
+    bad("--threads = " + std::to_string(a.threads) + ": must be in [1, 256]");
+  if (a.points.empty()) bad("--points: at least one inertial number");
+  for (double i : a.points)
+    if (!(i > 0 && i <= 1)) bad(fmt::format("--points: {} must be in (0, 1]", i));
+  for (double i : a.wall_points)
+    if (!(i > 0 && i <= 1)) bad(fmt::format("--wall-points: {} must be in (0, 1]", i));
+  if (!(a.pressure >= 0)) bad(fmt::format("--pressure = {}: must be >= 0", a.pressure));
+  for (double kr : a.lateral_ratios)
+    if (!(kr >= 0.1 && kr <= 10))
+      bad(fmt::format("--wall-lateral-ratios: {} must be in [0.1, 10]", kr));
+  if (a.lateral_direction != "slip" && a.lateral_direction != "transverse")
+    bad("--wall-lateral-direction = " + a.lateral_direction + ": must be slip or transverse");
+  if (a.wall_stiffness_number != 0 &&
+      !(a.wall_stiffness_number >= 10 && a.wall_stiffness_number <= 1e7))
+    bad(fmt::format("--wall-stiffness-number = {}: must be in [10, 1e7]", a.wall_stiffness_number));
+  if (!(a.lateral_rate_cap > 0 && a.lateral_rate_cap <= 1))
+    bad(fmt::format("--wall-lateral-rate-cap = {}: must be in (0, 1]", a.lateral_rate_cap));
+  if (a.no_bulk && a.no_wall) bad("--no-bulk with --no-wall: nothing to run");
+  if (a.particles < 20 || a.particles > 20000)
+    bad("--particles = " + std::to_string(a.particles) + ": must be in [20, 20000]");
+  if (a.wall_particles < 50 || a.wall_particles > 20000)
+    bad("--wall-particles = " + std::to_string(a.wall_particles) + ": must be in [50, 20000]");
+  if (!(a.transient_strain >= 0)) bad("--transient-strain: must be >= 0");
+  if (!(a.average_strain > 0)) bad("--average-strain: must be > 0");
+}
+
+// The imposed normal stresses (Pa): of the simple-shear cells, --pressure or k_n / (kappa_0 d_p)
+// (kappa_0 = rheometry::kDefaultStiffnessNumber); of the wall cells, k_n / (kappa d_p) with kappa
+// = --wall-stiffness-number, else the same.
+struct NormalStresses {
+  double bulk = 0.0, wall = 0.0;
+};
+NormalStresses normal_stresses(const RheometryArgs& a, const CaseSpec& c,
+                               const dem::ContactParameters& k) {
+  NormalStresses p;
+  p.bulk = a.pressure > 0 ? a.pressure
+                          : k.normal_stiffness_n_m /
+                                (c.dem.particle_diameter_m * rheometry::kDefaultStiffnessNumber);
+  p.wall = a.wall_stiffness_number > 0
+               ? k.normal_stiffness_n_m / (c.dem.particle_diameter_m * a.wall_stiffness_number)
+               : p.bulk;
+  return p;
+}
+
+// --resume: the completed rows of csv_path (none without --resume or the file).
+std::vector<rheometry::Row> resumed_rows(const RheometryArgs& a, const std::string& csv_path,
+                                         const NormalStresses& p) {
+  std::vector<rheometry::Row> rows;
+  if (!a.resume || !std::filesystem::exists(csv_path)) return rows;
+  for (auto& w : rheometry::parse_csv(read_text(csv_path), csv_path)) {
+    if (w.r.status != rheometry::RunStatus::completed) continue;
+    // A finished cell counts only if it ran at the normal stress this run imposes, or it would be
+    // averaged with the new ones. points.csv keeps the measured normal stress, which the barostat
+    // holds within a few per cent of the imposed one: a factor 1.5 apart means another --pressure
+    // or --wall-stiffness-number.
+    const double want = w.kind == "wall" ? p.wall : p.bulk;
+    const double ratio = w.r.normal_stress_pa / want;
+    if (!(ratio > 1 / 1.5 && ratio < 1.5))
+      throw UsageError(
+          fmt::format("--resume: {} holds {} cells at a normal stress of {:.4g} Pa, this run "
+                      "imposes {:.4g} Pa (another --pressure or --wall-stiffness-number); use "
+                      "another --out",
+                      csv_path, w.kind, w.r.normal_stress_pa, want));
+    rows.push_back(std::move(w));
+  }
+  return rows;
+}
+
+// The cells still to run: every (point, replica) of the bulk, then of every wall with friction
+// (one series per distinct friction: surfaces of equal friction share it), less those in done.
+std::vector<rheometry::Row> plan_cells(const RheometryArgs& a, const CaseSpec& c,
+                                       rheometry::Lateral lateral_dir,
+                                       const std::vector<rheometry::Row>& done) {
+  std::vector<rheometry::Row> todo;
+  auto plan = [&](const std::string& kind, const std::string& surface, double mu, double i,
+                  rheometry::Lateral lat = rheometry::Lateral::none, double kr = 0) {
+    for (int r = 0; r < a.replicas; ++r) {
+      rheometry::Row w;
+      w.kind = kind;
+      w.surface = surface;
+      w.wall_friction = mu;
+      w.target_inertial_number = i;
+      w.replica = r;
+      w.lateral = lat;
+      w.lateral_target = kr;
+      std::string tag = kind + surface + fmt::format("{:.6g}", mu);
+      if (lat != rheometry::Lateral::none)
+        tag += rheometry::to_string(lat) + fmt::format("{:.6g}", kr);
+      w.seed = rheometry::replica_seed(c.dem.seed, tag, i, r);
+      bool finished = false;
+      for (const auto& d : done) finished = finished || key_of(d) == key_of(w);
+      if (!finished) todo.push_back(w);
+    }
+  };
+  if (!a.no_bulk)
+    for (double i : a.points) plan("bulk", "", 0.0, i);
+  if (a.no_wall) return todo;
+  const auto surfaces = surfaces_of(c);
+  for (std::size_t q = 0; q < 3; ++q) {
+    bool seen = false;
+    for (std::size_t p = 0; p < q; ++p) seen = seen || surfaces[p].mu == surfaces[q].mu;
+    if (surfaces[q].mu > 0 && !seen)
+      for (double i : a.wall_points) {
+        plan("wall", surfaces[q].name, surfaces[q].mu, i);
+        for (double kr : a.lateral_ratios)
+          plan("wall", surfaces[q].name, surfaces[q].mu, i, lateral_dir, kr);
+      }
+  }
+  return todo;
+}
+
+// SIGINT and SIGTERM (report/interrupt.hpp) and SIGHUP stop the cells at their next poll.
+void install_signal_handlers() {
+  install_interrupt_handlers();
+  set_interrupt_polling(true);
+  struct sigaction sa {};
+  sa.sa_handler = on_hangup;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGHUP, &sa, nullptr);
+}
+
+// The options of one cell.
+rheometry::CellOptions cell_options(const RheometryArgs& a, const NormalStresses& p,
+                                    const rheometry::Row& w) {
+  rheometry::CellOptions o;
+  o.pressure_pa = p.bulk;
+  o.transient_strain = a.transient_strain;
+  o.average_strain = a.average_strain;
+  o.inertial_number = w.target_inertial_number;
+  o.seed = w.seed;
+  o.stop_requested = stop_now;
+  if (w.kind == "bulk") {
+    o.particles = a.particles;
+  } else {
+    o.particles = a.wall_particles;
+    o.pressure_pa = p.wall;
+    o.wall_friction = w.wall_friction;
+    o.lateral = w.lateral;
+    o.lateral_ratio = w.lateral == rheometry::Lateral::none ? 1.0 : w.lateral_target;
+    o.lateral_rate_cap = a.lateral_rate_cap;
+  }
+  return o;
+}
+
+// The line on stderr for one finished cell.
+void print_cell(const rheometry::Row& w, int finished, int total) {
+  std::fprintf(
+      stderr,
+      "rheometry: [%d/%d] %s %s I = %.3g replica %d%s: %s, I = %.4g, mu = %.4f +- %.4f, "
+      "phi = %.4f, transient %.2f, %.1f CPU s %s\n",
+      finished, total, w.kind.c_str(), w.surface.c_str(), w.target_inertial_number, w.replica,
+      w.kind == "wall"
+          ? fmt::format(" ({} K {:.3g}: K {:.3f}, K_perp {:.3f})", rheometry::to_string(w.lateral),
+                        w.lateral_target, w.r.slip_ratio, w.r.transverse_ratio)
+                .c_str()
+          : "",
+      rheometry::to_string(w.r.status), w.r.inertial_number, w.r.mu, w.r.mu_se, w.r.phi,
+      w.r.transient_strain, w.r.cpu_seconds, w.r.message.c_str());
+}
+
+struct CellsRun {
+  int total = 0, finished = 0;
+  bool failed = false;       // a cell failed (its row is kept)
+  bool interrupted = false;  // a signal stopped the run
+};
+
+// Runs the cells of todo on --threads threads, each finished row appended to rows and points.csv
+// rewritten atomically after it (a failed write: std::runtime_error once the cells are done).
+CellsRun run_cells(const RheometryArgs& a, const CaseSpec& c, const NormalStresses& p,
+                   const std::vector<rheometry::Row>& todo, const std::string& csv_path,
+                   std::vector<rheometry::Row>& rows) {
+  install_signal_handlers();
+  auto write_csv = [&]() {
+    std::string text = rheometry::csv_header();
+    for (const auto& w : rows) text += rheometry::csv_row(w);
+    write_file_atomic(csv_path, text);
+  };
+  write_csv();
+  CellsRun run;
+  run.total = static_cast<int>(todo.size());
+  bool interrupted = false;
+  std::string write_error;
+  const bool quiet_run = a.quiet || quiet();
+  if (!quiet_run)
+    std::fprintf(stderr, "rheometry: %d cells to run (%zu done), P = %.4g Pa, %d thread(s)\n",
+                 run.total, rows.size(), p.bulk, a.threads);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(a.threads)
+  for (int q = 0; q < run.total; ++q) {
+    if (stop_now()) continue;
+    rheometry::Row w = todo[q];
+    rheometry::CellOptions o = cell_options(a, p, w);
+    if (!quiet_run && a.threads == 1)
+      o.progress = [&](double done, double all) {
+        char line[256];
+        std::snprintf(line, sizeof line, "rheometry: %s %s I = %.3g replica %d: strain %.2f / %.2f",
+                      w.kind.c_str(), w.surface.c_str(), w.target_inertial_number, w.replica, done,
+                      all);
+        progress(line);  // '\r' on a terminal, a line per update in a log
+      };
+    w.r = w.kind == "bulk" ? rheometry::run_shear_point(c, o) : rheometry::run_wall_point(c, o);
+#pragma omp critical(rheometry_rows)
+    {
+      if (w.r.status == rheometry::RunStatus::interrupted) {
+        interrupted = true;
+      } else {
+        run.failed = run.failed || w.r.status == rheometry::RunStatus::failed;
+        rows.push_back(w);
+        ++run.finished;
+        try {
+          write_csv();
+        } catch (const std::exception& e) {
+          write_error = e.what();
+        }
+        if (!quiet_run) progress_end();
+        if (!quiet_run) print_cell(w, run.finished, run.total);
+      }
+    }
+  }
+  set_interrupt_polling(false);
+  if (!write_error.empty()) throw std::runtime_error(write_error);
+  run.interrupted = interrupted || stop_now();
+  return run;
+}
+
+// The completed rows' summary of one point: bulk rows at inertial number i, or wall rows of
+// friction mu at i in the series of lateral control lat at kr.
+bool same_number(double x, double target) {
+  return std::fabs(x / target - 1) < 1e-6;
+}
+std::vector<const rheometry::Row*> completed(const std::vector<rheometry::Row>& rows,
+                                             const std::string& kind, double i) {
+  std::vector<const rheometry::Row*> reps;
+  for (const auto& w : rows)
+    if (w.kind == kind && w.r.status == rheometry::RunStatus::completed &&
+        same_number(w.target_inertial_number, i))
+      reps.push_back(&w);
+  return reps;
+}
+std::vector<rheometry::PointSummary> wall_series(const RheometryArgs& a,
+                                                 const std::vector<rheometry::Row>& rows, double mu,
+                                                 rheometry::Lateral lat, double kr) {
+  std::vector<rheometry::PointSummary> pts;
+  for (double i : a.wall_points) {
+    std::vector<const rheometry::Row*> reps;
+    for (const rheometry::Row* w : completed(rows, "wall", i))
+      if (w->wall_friction == mu && w->lateral == lat &&
+          (lat == rheometry::Lateral::none || same_number(w->lateral_target, kr)))
+        reps.push_back(w);
+    if (!reps.empty()) pts.push_back(rheometry::summarize_point(reps));
+  }
+  return pts;
+}
+
+// The weighted mean and its standard error of get(p) = (value, se) over the points.
+template <class Get>
+std::pair<double, double> mean_of(const std::vector<rheometry::PointSummary>& pts, Get get) {
+  std::vector<std::pair<double, double>> v;
+  for (const auto& p : pts) v.push_back(get(p));
+  return rheometry::weighted_mean(v);
+}
+std::pair<double, double> mu_of(const rheometry::PointSummary& p) {
+  return {p.mu, p.mu_se};
+}
+std::pair<double, double> k_of(const rheometry::PointSummary& p) {
+  return {p.slip_ratio, p.slip_ratio_se};
+}
+std::pair<double, double> kp_of(const rheometry::PointSummary& p) {
+  return {p.transverse_ratio, p.transverse_ratio_se};
+}
+
+// One wall's slip limit and lateral stress ratios: the uncontrolled series, then one per distinct
+// --wall-lateral-ratios K (ascending) that has a completed point.
+rheometry::WallSummary wall_summary(const RheometryArgs& a, const std::vector<rheometry::Row>& rows,
+                                    const Surface& sf, rheometry::Lateral lateral_dir) {
+  rheometry::WallSummary ws;
+  ws.surface = sf.name;
+  ws.friction = sf.mu;
+  ws.simulated = sf.mu > 0 && !a.no_wall;
+  if (!ws.simulated) return ws;
+  ws.points = wall_series(a, rows, sf.mu, rheometry::Lateral::none, 0);
+  std::tie(ws.slip_limit, ws.slip_limit_se) = mean_of(ws.points, mu_of);
+  std::tie(ws.natural_slip_ratio, ws.natural_slip_ratio_se) = mean_of(ws.points, k_of);
+  std::tie(ws.natural_transverse_ratio, ws.natural_transverse_ratio_se) = mean_of(ws.points, kp_of);
+  std::vector<double> ks = a.lateral_ratios;
+  std::sort(ks.begin(), ks.end());
+  ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
+  for (double kr : ks) {
+    rheometry::LateralSummary l;
+    l.lateral = lateral_dir;
+    l.target = kr;
+    l.points = wall_series(a, rows, sf.mu, lateral_dir, kr);
+    if (l.points.empty()) continue;
+    std::tie(l.slip_limit, l.slip_limit_se) = mean_of(l.points, mu_of);
+    std::tie(l.slip_ratio, l.slip_ratio_se) = mean_of(l.points, k_of);
+    std::tie(l.transverse_ratio, l.transverse_ratio_se) = mean_of(l.points, kp_of);
+    for (const auto& p : l.points) {
+      l.speed_ratio += p.slip_velocity_m_s / p.top_velocity_m_s / l.points.size();
+      if (std::fabs(p.lateral_strain) > std::fabs(l.lateral_strain))
+        l.lateral_strain = p.lateral_strain;
+    }
+    ws.lateral.push_back(l);
+  }
+  return ws;
+}
+
+// The fits of mu(I) and phi(I) over the bulk points and every wall's summary (a wall with friction
+// is left out under --no-wall; a frictionless one is kept, exact).
+rheometry::Summary summarize(const RheometryArgs& a, const CaseSpec& c,
+                             const std::vector<rheometry::Row>& rows,
+                             rheometry::Lateral lateral_dir) {
+  rheometry::Summary s;
+  for (const auto& w : rows) s.cpu_seconds += w.r.cpu_seconds;
+  std::vector<rheometry::Point> mu_pts, phi_pts;
+  for (double i : a.points) {
+    const auto reps = completed(rows, "bulk", i);
+    if (reps.empty()) continue;
+    const rheometry::PointSummary p = rheometry::summarize_point(reps);
+    s.bulk.push_back(p);
+    mu_pts.push_back({p.inertial_number, p.mu, p.mu_se});
+    phi_pts.push_back({p.inertial_number, p.phi, p.phi_se});
+  }
+  s.mu = rheometry::fit_mu_of_i(mu_pts);
+  s.phi = rheometry::fit_phi_of_i(phi_pts);
+  for (const Surface& sf : surfaces_of(c))
+    if (!(sf.mu > 0 && a.no_wall)) s.walls.push_back(wall_summary(a, rows, sf, lateral_dir));
+  return s;
+}
+
+// How the cells were run, for rheology.toml.
+rheometry::Protocol protocol_of(const RheometryArgs& a, const CaseSpec& c,
+                                const dem::ContactParameters& k, const NormalStresses& p) {
+  rheometry::Protocol pr;
+  pr.pressure_pa = p.bulk;
+  pr.stiffness_number = k.normal_stiffness_n_m / (p.bulk * c.dem.particle_diameter_m);
+  pr.wall_pressure_pa = p.wall;
+  pr.wall_lateral_rate_cap = a.lateral_rate_cap;
+  pr.wall_stiffness_number = k.normal_stiffness_n_m / (p.wall * c.dem.particle_diameter_m);
+  pr.particles = a.particles;
+  pr.wall_particles = a.wall_particles;
+  pr.replicas = a.replicas;
+  pr.transient_strain = a.transient_strain;
+  pr.average_strain = a.average_strain;
+  return pr;
+}
+
+// DIR/rheology.toml and, with a bulk point, DIR/rheology.png.
+void write_results(const RheometryArgs& a, const CaseSpec& c, const rheometry::Protocol& pr,
+                   const rheometry::Summary& s) {
+  write_file_atomic(a.out + "/rheology.toml", rheometry::rheology_toml(c, pr, s));
+  if (s.bulk.size() >= 1)
+    draw_with_gnuplot(a.out + "/rheology.png", [&](const std::string& tmp) {
+      return rheometry::gnuplot_script(s, "pngcairo size 1000,420", tmp);
+    });
+}
+
+// The fits and the walls' slip limits on stdout.
+void print_summary(const RheometryArgs& a, const CaseSpec& c, const rheometry::Summary& s,
+                   std::size_t cells) {
+  if (a.no_bulk)
+    std::cout << c.name << ": simple-shear cells not run (--no-bulk)\n";
+  else
+    std::cout << fmt::format(
+        "{}: mu_s = {:.4f} +- {:.4f}, mu_2 = {:.4f} +- {:.4f}, I_0 = {:.4g} +- {:.2g} (chi2 {:.3g} "
+        "/ {} dof, {}); phi_0 = {:.4f} +- {:.4f}, phi slope {:.4g} +- {:.2g}\n",
+        c.name, s.mu.value[0], s.mu.se[0], s.mu.value[1], s.mu.se[1], s.mu.value[2], s.mu.se[2],
+        s.mu.chi2, s.mu.dof, s.mu.message, s.phi.value[0], s.phi.se[0], s.phi.value[1],
+        s.phi.se[1]);
+  for (const auto& ws : s.walls) {
+    std::cout << fmt::format("  wall {} (friction {:.3g}): slip limit {:.4f} +- {:.4f}{}\n",
+                             ws.surface, ws.friction, ws.slip_limit, ws.slip_limit_se,
+                             ws.simulated ? "" : " (frictionless, exact)");
+    if (ws.simulated)
+      std::cout << fmt::format(
+          "    uncontrolled: K = sigma_xx / sigma_wall {:.3f} +- {:.3f}, K_perp = sigma_zz / "
+          "sigma_wall {:.3f} +- {:.3f}\n",
+          ws.natural_slip_ratio, ws.natural_slip_ratio_se, ws.natural_transverse_ratio,
+          ws.natural_transverse_ratio_se);
+    for (const auto& l : ws.lateral)
+      std::cout << fmt::format(
+          "    {} K imposed {:.3g}: K {:.3f} +- {:.3f}, K_perp {:.3f} +- {:.3f}, slip limit "
+          "{:.4f} +- {:.4f}, wall-layer speed / V {:.2f}, ln L change {:.3f}\n",
+          rheometry::to_string(l.lateral), l.target, l.slip_ratio, l.slip_ratio_se,
+          l.transverse_ratio, l.transverse_ratio_se, l.slip_limit, l.slip_limit_se, l.speed_ratio,
+          l.lateral_strain);
+  }
+  std::cout << fmt::format("  {:.1f} CPU s over {} cells\n", s.cpu_seconds, cells);
+}
+
+// The command: read and check, plan the cells, run them, then fit, write and print.
+int run_rheometry(const RheometryArgs& a) {
+  const CaseSpec c = load_case_args(a.c);
+  const dem::ContactParameters k = dem::contact_parameters(c);  // checks the [dem] section
+  check_options(a);
+  const rheometry::Lateral lateral_dir = rheometry::lateral_from_string(
+      a.lateral_direction, "command line", "--wall-lateral-direction");
+  const NormalStresses p = normal_stresses(a, c, k);
+  ensure_writable_directory(a.out);
+  const std::string csv_path = a.out + "/points.csv";
+  std::vector<rheometry::Row> rows = resumed_rows(a, csv_path, p);
+  const std::vector<rheometry::Row> todo = plan_cells(a, c, lateral_dir, rows);
+  const CellsRun run = run_cells(a, c, p, todo, csv_path, rows);
+  if (run.interrupted) {
+    std::cerr << fmt::format(
+        "screwflow: rheometry interrupted: {} of {} cells finished and kept in {} (continue with "
+        "--resume)\n",
+        run.finished, run.total, csv_path);
+    if (g_hangup.load()) return 129;
+    return interrupt_signal() == SIGTERM ? 143 : 130;
+  }
+  const rheometry::Summary s = summarize(a, c, rows, lateral_dir);
+  write_results(a, c, protocol_of(a, c, k, p), s);
+  print_summary(a, c, s, rows.size());
+  return run.failed ? kExitFailed : kExitOk;
+}
+
 }  // namespace
 
 void add_rheometry_command(CLI::App& app) {
@@ -144,345 +577,7 @@ void add_rheometry_command(CLI::App& app) {
                   "(default: the same P as the simple-shear cells)")
       ->type_name("KAPPA");
   sub->add_flag("--quiet", a->quiet, "No progress on stderr");
-  sub->callback([a]() {
-    throw CLI::RuntimeError(guarded([&]() {
-      const CaseSpec c = load_case_args(a->c);
-      const dem::ContactParameters k = dem::contact_parameters(c);  // checks the [dem] section
-      auto bad = [](const std::string& what) { throw UsageError(what); };
-      if (a->replicas < 1 || a->replicas > 100)
-        bad("--replicas = " + std::to_string(a->replicas) + ": must be in [1, 100]");
-      if (a->threads < 1 || a->threads > 256)
-        bad("--threads = " + std::to_string(a->threads) + ": must be in [1, 256]");
-      if (a->points.empty()) bad("--points: at least one inertial number");
-      for (double i : a->points)
-        if (!(i > 0 && i <= 1)) bad(fmt::format("--points: {} must be in (0, 1]", i));
-      for (double i : a->wall_points)
-        if (!(i > 0 && i <= 1)) bad(fmt::format("--wall-points: {} must be in (0, 1]", i));
-      if (!(a->pressure >= 0)) bad(fmt::format("--pressure = {}: must be >= 0", a->pressure));
-      for (double kr : a->lateral_ratios)
-        if (!(kr >= 0.1 && kr <= 10))
-          bad(fmt::format("--wall-lateral-ratios: {} must be in [0.1, 10]", kr));
-      if (a->lateral_direction != "slip" && a->lateral_direction != "transverse")
-        bad("--wall-lateral-direction = " + a->lateral_direction + ": must be slip or transverse");
-      const rheometry::Lateral lateral_dir = rheometry::lateral_from_string(
-          a->lateral_direction, "command line", "--wall-lateral-direction");
-      if (a->wall_stiffness_number != 0 &&
-          !(a->wall_stiffness_number >= 10 && a->wall_stiffness_number <= 1e7))
-        bad(fmt::format("--wall-stiffness-number = {}: must be in [10, 1e7]",
-                        a->wall_stiffness_number));
-      if (!(a->lateral_rate_cap > 0 && a->lateral_rate_cap <= 1))
-        bad(fmt::format("--wall-lateral-rate-cap = {}: must be in (0, 1]", a->lateral_rate_cap));
-      if (a->no_bulk && a->no_wall) bad("--no-bulk with --no-wall: nothing to run");
-      const double pressure =
-          a->pressure > 0 ? a->pressure
-                          : k.normal_stiffness_n_m /
-                                (c.dem.particle_diameter_m * rheometry::kDefaultStiffnessNumber);
-      const double wall_pressure =
-          a->wall_stiffness_number > 0
-              ? k.normal_stiffness_n_m / (c.dem.particle_diameter_m * a->wall_stiffness_number)
-              : pressure;
-      rheometry::CellOptions base;
-      base.pressure_pa = pressure;
-      base.transient_strain = a->transient_strain;
-      base.average_strain = a->average_strain;
-      // Checks the remaining options once, before any work (InputError -> exit 2).
-      {
-        rheometry::CellOptions t = base;
-        t.particles = a->particles;
-        t.average_strain = a->average_strain;
-        if (a->particles < 20 || a->particles > 20000)
-          bad("--particles = " + std::to_string(a->particles) + ": must be in [20, 20000]");
-        if (a->wall_particles < 50 || a->wall_particles > 20000)
-          bad("--wall-particles = " + std::to_string(a->wall_particles) +
-              ": must be in [50, 20000]");
-        if (!(a->transient_strain >= 0)) bad("--transient-strain: must be >= 0");
-        if (!(a->average_strain > 0)) bad("--average-strain: must be > 0");
-      }
-      ensure_writable_directory(a->out);
-      const std::string csv_path = a->out + "/points.csv";
-      std::vector<rheometry::Row> rows;
-      if (a->resume && std::filesystem::exists(csv_path))
-        for (auto& w : rheometry::parse_csv(read_text(csv_path), csv_path)) {
-          if (w.r.status != rheometry::RunStatus::completed) continue;
-          // A finished cell counts only if it ran at the normal stress this run imposes, or it
-          // would be averaged with the new ones. points.csv keeps the measured normal stress,
-          // which the barostat holds within a few per cent of the imposed one: a factor 1.5
-          // apart means another --pressure or --wall-stiffness-number.
-          const double want = w.kind == "wall" ? wall_pressure : pressure;
-          const double ratio = w.r.normal_stress_pa / want;
-          if (!(ratio > 1 / 1.5 && ratio < 1.5))
-            bad(
-                fmt::format("--resume: {} holds {} cells at a normal stress of {:.4g} Pa, this "
-                            "run imposes {:.4g} Pa (another --pressure or "
-                            "--wall-stiffness-number); use another --out",
-                            csv_path, w.kind, w.r.normal_stress_pa, want));
-          rows.push_back(std::move(w));
-        }
-
-      // The jobs: every (point, replica) of the bulk, then of every wall with friction.
-      struct Surface {
-        const char* name;
-        double mu;
-      };
-      const Surface surfaces[] = {{"barrel", c.friction.barrel},
-                                  {"shaft", c.friction.shaft},
-                                  {"flight", c.friction.flight}};
-      std::vector<rheometry::Row> todo;
-      auto plan = [&](const std::string& kind, const std::string& surface, double mu, double i,
-                      rheometry::Lateral lat = rheometry::Lateral::none, double kr = 0) {
-        for (int r = 0; r < a->replicas; ++r) {
-          rheometry::Row w;
-          w.kind = kind;
-          w.surface = surface;
-          w.wall_friction = mu;
-          w.target_inertial_number = i;
-          w.replica = r;
-          w.lateral = lat;
-          w.lateral_target = kr;
-          std::string tag = kind + surface + fmt::format("{:.6g}", mu);
-          if (lat != rheometry::Lateral::none)
-            tag += rheometry::to_string(lat) + fmt::format("{:.6g}", kr);
-          w.seed = rheometry::replica_seed(c.dem.seed, tag, i, r);
-          bool done = false;
-          for (const auto& d : rows) done = done || key_of(d) == key_of(w);
-          if (!done) todo.push_back(w);
-        }
-      };
-      if (!a->no_bulk)
-        for (double i : a->points) plan("bulk", "", 0.0, i);
-      // One wall cell per distinct friction: surfaces of equal friction share it.
-      if (!a->no_wall)
-        for (std::size_t q = 0; q < 3; ++q) {
-          bool seen = false;
-          for (std::size_t p = 0; p < q; ++p) seen = seen || surfaces[p].mu == surfaces[q].mu;
-          if (surfaces[q].mu > 0 && !seen)
-            for (double i : a->wall_points) {
-              plan("wall", surfaces[q].name, surfaces[q].mu, i);
-              for (double kr : a->lateral_ratios)
-                plan("wall", surfaces[q].name, surfaces[q].mu, i, lateral_dir, kr);
-            }
-        }
-
-      install_interrupt_handlers();
-      set_interrupt_polling(true);
-      struct sigaction sa {};
-      sa.sa_handler = on_hangup;
-      sigemptyset(&sa.sa_mask);
-      ::sigaction(SIGHUP, &sa, nullptr);
-
-      auto write_csv = [&]() {
-        std::string text = rheometry::csv_header();
-        for (const auto& w : rows) text += rheometry::csv_row(w);
-        write_file_atomic(csv_path, text);
-      };
-      write_csv();
-      const int total = static_cast<int>(todo.size());
-      int finished = 0;
-      bool failed = false, interrupted = false;
-      std::string write_error;
-      const bool quiet_run = a->quiet || quiet();
-      if (!quiet_run)
-        std::fprintf(stderr, "rheometry: %d cells to run (%zu done), P = %.4g Pa, %d thread(s)\n",
-                     total, rows.size(), pressure, a->threads);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(a->threads)
-      for (int q = 0; q < total; ++q) {
-        if (stop_now()) continue;
-        rheometry::Row w = todo[q];
-        rheometry::CellOptions o = base;
-        o.inertial_number = w.target_inertial_number;
-        o.seed = w.seed;
-        o.stop_requested = stop_now;
-        if (!quiet_run && a->threads == 1)
-          o.progress = [&](double done, double all) {
-            char line[256];
-            std::snprintf(
-                line, sizeof line, "rheometry: %s %s I = %.3g replica %d: strain %.2f / %.2f",
-                w.kind.c_str(), w.surface.c_str(), w.target_inertial_number, w.replica, done, all);
-            progress(line);  // '\r' on a terminal, a line per update in a log
-          };
-        if (w.kind == "bulk") {
-          o.particles = a->particles;
-          w.r = rheometry::run_shear_point(c, o);
-        } else {
-          o.particles = a->wall_particles;
-          o.pressure_pa = wall_pressure;
-          o.wall_friction = w.wall_friction;
-          o.lateral = w.lateral;
-          o.lateral_ratio = w.lateral == rheometry::Lateral::none ? 1.0 : w.lateral_target;
-          o.lateral_rate_cap = a->lateral_rate_cap;
-          w.r = rheometry::run_wall_point(c, o);
-        }
-#pragma omp critical(rheometry_rows)
-        {
-          if (w.r.status == rheometry::RunStatus::interrupted) {
-            interrupted = true;
-          } else {
-            failed = failed || w.r.status == rheometry::RunStatus::failed;
-            rows.push_back(w);
-            ++finished;
-            try {
-              write_csv();
-            } catch (const std::exception& e) {
-              write_error = e.what();
-            }
-            if (!quiet_run) progress_end();
-            if (!quiet_run)
-              std::fprintf(stderr,
-                           "rheometry: [%d/%d] %s %s I = %.3g replica %d%s: %s, I = %.4g, mu = "
-                           "%.4f +- %.4f, phi = %.4f, transient %.2f, %.1f CPU s %s\n",
-                           finished, total, w.kind.c_str(), w.surface.c_str(),
-                           w.target_inertial_number, w.replica,
-                           w.kind == "wall"
-                               ? fmt::format(" ({} K {:.3g}: K {:.3f}, K_perp {:.3f})",
-                                             rheometry::to_string(w.lateral), w.lateral_target,
-                                             w.r.slip_ratio, w.r.transverse_ratio)
-                                     .c_str()
-                               : "",
-                           rheometry::to_string(w.r.status), w.r.inertial_number, w.r.mu, w.r.mu_se,
-                           w.r.phi, w.r.transient_strain, w.r.cpu_seconds, w.r.message.c_str());
-          }
-        }
-      }
-      set_interrupt_polling(false);
-      if (!write_error.empty()) throw std::runtime_error(write_error);
-      if (interrupted || stop_now()) {
-        std::cerr << fmt::format(
-            "screwflow: rheometry interrupted: {} of {} cells finished and kept "
-            "in {} (continue with --resume)\n",
-            finished, total, csv_path);
-        if (g_hangup.load()) return 129;
-        return interrupt_signal() == SIGTERM ? 143 : 130;
-      }
-
-      // Summaries and fits.
-      rheometry::Summary s;
-      for (const auto& w : rows) s.cpu_seconds += w.r.cpu_seconds;
-      std::vector<rheometry::Point> mu_pts, phi_pts;
-      for (double i : a->points) {
-        std::vector<const rheometry::Row*> reps;
-        for (const auto& w : rows)
-          if (w.kind == "bulk" && w.r.status == rheometry::RunStatus::completed &&
-              std::fabs(w.target_inertial_number / i - 1) < 1e-6)
-            reps.push_back(&w);
-        if (reps.empty()) continue;
-        const rheometry::PointSummary p = rheometry::summarize_point(reps);
-        s.bulk.push_back(p);
-        mu_pts.push_back({p.inertial_number, p.mu, p.mu_se});
-        phi_pts.push_back({p.inertial_number, p.phi, p.phi_se});
-      }
-      s.mu = rheometry::fit_mu_of_i(mu_pts);
-      s.phi = rheometry::fit_phi_of_i(phi_pts);
-      for (const Surface& sf : surfaces) {
-        rheometry::WallSummary ws;
-        ws.surface = sf.name;
-        ws.friction = sf.mu;
-        ws.simulated = sf.mu > 0 && !a->no_wall;
-        if (sf.mu > 0 && a->no_wall) continue;
-        // The points of one series (lateral control lat at kr) on this wall, one per I.
-        auto series = [&](rheometry::Lateral lat, double kr) {
-          std::vector<rheometry::PointSummary> pts;
-          for (double i : a->wall_points) {
-            std::vector<const rheometry::Row*> reps;
-            for (const auto& w : rows)
-              if (w.kind == "wall" && w.wall_friction == sf.mu &&
-                  w.r.status == rheometry::RunStatus::completed &&
-                  std::fabs(w.target_inertial_number / i - 1) < 1e-6 && w.lateral == lat &&
-                  (lat == rheometry::Lateral::none || std::fabs(w.lateral_target / kr - 1) < 1e-6))
-                reps.push_back(&w);
-            if (!reps.empty()) pts.push_back(rheometry::summarize_point(reps));
-          }
-          return pts;
-        };
-        using VS = std::vector<std::pair<double, double>>;
-        auto mean_of = [](const std::vector<rheometry::PointSummary>& pts, auto get) {
-          VS v;
-          for (const auto& p : pts) v.push_back(get(p));
-          return rheometry::weighted_mean(v);
-        };
-        auto mu_of = [](const rheometry::PointSummary& p) { return std::make_pair(p.mu, p.mu_se); };
-        auto k_of = [](const rheometry::PointSummary& p) {
-          return std::make_pair(p.slip_ratio, p.slip_ratio_se);
-        };
-        auto kp_of = [](const rheometry::PointSummary& p) {
-          return std::make_pair(p.transverse_ratio, p.transverse_ratio_se);
-        };
-        if (ws.simulated) {
-          ws.points = series(rheometry::Lateral::none, 0);
-          std::tie(ws.slip_limit, ws.slip_limit_se) = mean_of(ws.points, mu_of);
-          std::tie(ws.natural_slip_ratio, ws.natural_slip_ratio_se) = mean_of(ws.points, k_of);
-          std::tie(ws.natural_transverse_ratio, ws.natural_transverse_ratio_se) =
-              mean_of(ws.points, kp_of);
-          std::vector<double> ks = a->lateral_ratios;
-          std::sort(ks.begin(), ks.end());
-          ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
-          for (double kr : ks) {
-            rheometry::LateralSummary l;
-            l.lateral = lateral_dir;
-            l.target = kr;
-            l.points = series(lateral_dir, kr);
-            if (l.points.empty()) continue;
-            std::tie(l.slip_limit, l.slip_limit_se) = mean_of(l.points, mu_of);
-            std::tie(l.slip_ratio, l.slip_ratio_se) = mean_of(l.points, k_of);
-            std::tie(l.transverse_ratio, l.transverse_ratio_se) = mean_of(l.points, kp_of);
-            for (const auto& p : l.points) {
-              l.speed_ratio += p.slip_velocity_m_s / p.top_velocity_m_s / l.points.size();
-              if (std::fabs(p.lateral_strain) > std::fabs(l.lateral_strain))
-                l.lateral_strain = p.lateral_strain;
-            }
-            ws.lateral.push_back(l);
-          }
-        }
-        s.walls.push_back(ws);
-      }
-      rheometry::Protocol pr;
-      pr.pressure_pa = pressure;
-      pr.stiffness_number = k.normal_stiffness_n_m / (pressure * c.dem.particle_diameter_m);
-      pr.wall_pressure_pa = wall_pressure;
-      pr.wall_lateral_rate_cap = a->lateral_rate_cap;
-      pr.wall_stiffness_number =
-          k.normal_stiffness_n_m / (wall_pressure * c.dem.particle_diameter_m);
-      pr.particles = a->particles;
-      pr.wall_particles = a->wall_particles;
-      pr.replicas = a->replicas;
-      pr.transient_strain = a->transient_strain;
-      pr.average_strain = a->average_strain;
-      write_file_atomic(a->out + "/rheology.toml", rheometry::rheology_toml(c, pr, s));
-      if (s.bulk.size() >= 1)
-        draw_with_gnuplot(a->out + "/rheology.png", [&](const std::string& tmp) {
-          return rheometry::gnuplot_script(s, "pngcairo size 1000,420", tmp);
-        });
-      if (a->no_bulk)
-        std::cout << c.name << ": simple-shear cells not run (--no-bulk)\n";
-      else
-        std::cout << fmt::format(
-            "{}: mu_s = {:.4f} +- {:.4f}, mu_2 = {:.4f} +- {:.4f}, I_0 = {:.4g} +- {:.2g} (chi2 "
-            "{:.3g} "
-            "/ {} dof, {}); phi_0 = {:.4f} +- {:.4f}, phi slope {:.4g} +- {:.2g}\n",
-            c.name, s.mu.value[0], s.mu.se[0], s.mu.value[1], s.mu.se[1], s.mu.value[2], s.mu.se[2],
-            s.mu.chi2, s.mu.dof, s.mu.message, s.phi.value[0], s.phi.se[0], s.phi.value[1],
-            s.phi.se[1]);
-      for (const auto& ws : s.walls) {
-        std::cout << fmt::format("  wall {} (friction {:.3g}): slip limit {:.4f} +- {:.4f}{}\n",
-                                 ws.surface, ws.friction, ws.slip_limit, ws.slip_limit_se,
-                                 ws.simulated ? "" : " (frictionless, exact)");
-        if (ws.simulated)
-          std::cout << fmt::format(
-              "    uncontrolled: K = sigma_xx / sigma_wall {:.3f} +- {:.3f}, K_perp = sigma_zz / "
-              "sigma_wall {:.3f} +- {:.3f}\n",
-              ws.natural_slip_ratio, ws.natural_slip_ratio_se, ws.natural_transverse_ratio,
-              ws.natural_transverse_ratio_se);
-        for (const auto& l : ws.lateral)
-          std::cout << fmt::format(
-              "    {} K imposed {:.3g}: K {:.3f} +- {:.3f}, K_perp {:.3f} +- {:.3f}, slip limit "
-              "{:.4f} +- {:.4f}, wall-layer speed / V {:.2f}, ln L change {:.3f}\n",
-              rheometry::to_string(l.lateral), l.target, l.slip_ratio, l.slip_ratio_se,
-              l.transverse_ratio, l.transverse_ratio_se, l.slip_limit, l.slip_limit_se,
-              l.speed_ratio, l.lateral_strain);
-      }
-      std::cout << fmt::format("  {:.1f} CPU s over {} cells\n", s.cpu_seconds, rows.size());
-      return failed ? kExitFailed : kExitOk;
-    }));
-  });
+  sub->callback([a]() { throw CLI::RuntimeError(guarded([a]() { return run_rheometry(*a); })); });
 }
 
 }  // namespace screwflow::cli
