@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace screwflow::dem {
@@ -17,6 +19,13 @@ inline void cross(const double a[3], const double b[3], double c[3]) {
   c[0] = a[1] * b[2] - a[2] * b[1];
   c[1] = a[2] * b[0] - a[0] * b[2];
   c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+// The largest float not above v (v itself when representable; infinity stays infinity).
+inline float float_below(double v) {
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
 }
 
 // push_back with growth by a quarter (not doubling): the record lists are long and kept.
@@ -115,7 +124,19 @@ void System::pair_forces_impl(int tid) {
     for (int c = 0; c < 6; ++c) fi[c] = 0;
   };
   auto flush = [&](int m) {
-    // Pass 2: the contact law.
+    // Pass 2: the touching pairs' velocities gathered, then the contact law.
+    for (int q = 0; q < m; ++q) {
+      const std::size_t i3 = 3 * static_cast<std::size_t>(b.i[q]);
+      const std::size_t j3 = 3 * static_cast<std::size_t>(b.j[q]);
+      const double ri = rad[b.i[q]] * s, rj = b.rj[q];
+      b.ri[q] = ri;
+      b.dv0[q] = vel[i3] - vel[j3];
+      b.dv1[q] = vel[i3 + 1] - vel[j3 + 1];
+      b.dv2[q] = vel[i3 + 2] - vel[j3 + 2];
+      b.ws0[q] = ri * omg[i3] + rj * omg[j3];
+      b.ws1[q] = ri * omg[i3 + 1] + rj * omg[j3 + 1];
+      b.ws2[q] = ri * omg[i3 + 2] + rj * omg[j3 + 2];
+    }
     mr = std::max(mr, pair_kernel<Friction>(b, m, law, dt));
     // Pass 3: sums in entry order, histories back.
     for (int q = 0; q < m; ++q) {
@@ -155,14 +176,13 @@ void System::pair_forces_impl(int tid) {
       }
     }
   };
-  // Pass 1.
+  // Pass 1: the separation of every entry; only what the test needs is read, the rest is gathered
+  // for the touching ones in pass 2.
   int m = 0;
   for (int i = i0; i < i1; ++i) {
     const std::size_t i3 = 3 * static_cast<std::size_t>(i);
     const double xi = pos[i3], yi = pos[i3 + 1], zi = pos[i3 + 2];
     const double ri = rad[i] * s;
-    const double* vi = &vel[i3];
-    const double* wi = &omg[i3];
     for (int k = start[i], ke = start[i + 1]; k < ke; ++k) {
       const int j = nbr[k];
       const std::size_t j3 = 3 * static_cast<std::size_t>(j);
@@ -177,8 +197,6 @@ void System::pair_forces_impl(int tid) {
       // Every entry is written at m, and m advances only for a touching one (no branch); an
       // entry out of contact keeps a zero history, a touching one gets its own back in pass 3.
       double* h = &shear[3 * static_cast<std::size_t>(k)];
-      const double* vj = &vel[j3];
-      const double* wj = &omg[j3];
       b.k[m] = k;
       b.i[m] = i;
       b.j[m] = j;
@@ -186,14 +204,7 @@ void System::pair_forces_impl(int tid) {
       b.dy[m] = dy;
       b.dz[m] = dz;
       b.r2[m] = r2;
-      b.ri[m] = ri;
       b.rj[m] = rj;
-      b.dv0[m] = vi[0] - vj[0];
-      b.dv1[m] = vi[1] - vj[1];
-      b.dv2[m] = vi[2] - vj[2];
-      b.ws0[m] = ri * wi[0] + rj * wj[0];
-      b.ws1[m] = ri * wi[1] + rj * wj[1];
-      b.ws2[m] = ri * wi[2] + rj * wj[2];
       b.h0[m] = h[0];
       b.h1[m] = h[1];
       b.h2[m] = h[2];
@@ -227,6 +238,7 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
   }
   const WallGeometry& w = cfg_.walls;
   const double dt = cfg_.dt_s, half = 0.5 * dt;
+  const double p = w.pitch_m, halfp = 0.5 * p;
   const double omega = rotating_ ? cfg_.omega_rad_s : 0.0;
   const double theta = screw_angle_rad();
   const double s = scale_;
@@ -235,6 +247,22 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
   std::vector<WallRecord>* recs =
       record ? (tid == 0 ? &wall_rec_ : &thread_wall_rec_[tid]) : nullptr;
   if (recs) recs->clear();
+  // The wall margins (WallMargin): a slot is tested against the walls only when its margin does
+  // not exclude every contact. A cylinder gap is 1-Lipschitz in the centre; the flight's lower
+  // bound (flight_distance_bound) too, and it moves by at most h |omega| dt a rotation step. So no
+  // wall is within R of a centre x when |x - x_ref| + R + eps < cyl and |x - x_ref| + R + eps + h
+  // |omega dt| n < flight, n the rotation steps since the margins were set; eps (1e-9 of the box)
+  // covers the rounding of these sums. The skipped tests would have found no contact, so the
+  // results are the same to the bit.
+  PairBatch& pb = batch_[tid];
+  if (pb.wall_first != i0 || pb.wall.size() != static_cast<std::size_t>(i1 - i0)) {
+    pb.wall.assign(static_cast<std::size_t>(i1 - i0), WallMargin{});
+    pb.wall_first = i0;
+  }
+  const double eps = 1e-9 * std::max(w.barrel_radius_m, p);
+  const double flight_speed = w.lead_m * std::fabs(cfg_.omega_rad_s * dt);  // m per rotation step
+  const auto now = static_cast<std::uint32_t>(rotation_steps_);
+  constexpr float kFar = std::numeric_limits<float>::infinity();
   for (int i = i0; i < i1; ++i) {
     const std::size_t i3 = 3 * static_cast<std::size_t>(i);
     const double* x = &pos_[i3];
@@ -246,6 +274,30 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
     F[0] += m * gravity_[0];
     F[1] += m * gravity_[1];
     F[2] += m * gravity_[2];
+    double* hc = &wall_shear_[2 * i3];
+    double* hf = &wall_shear_[2 * i3 + 3];
+    WallMargin& g = pb.wall[static_cast<std::size_t>(i - i0)];
+    {
+      const double ex = x[0] - g.x, ey = x[1] - g.y;
+      double ez = x[2] - g.z;
+      if (ez > halfp) ez -= p;
+      if (ez < -halfp) ez += p;
+      const double reach = std::sqrt(ex * ex + ey * ey + ez * ez) + R + eps;
+      const std::uint32_t du = now - g.stamp;  // modulo 2^32
+      const double n = static_cast<double>(du <= 0x7fffffffu ? du : 0u - du);
+      if (reach < g.cyl && reach + flight_speed * n < g.flight) {
+        hc[0] = hc[1] = hc[2] = 0.0;
+        hf[0] = hf[1] = hf[2] = 0.0;
+        if (kick) {
+          const double im = inv_mass(i), ii = inv_inertia(i);
+          for (int c = 0; c < 3; ++c) {
+            v[c] += half * F[c] * im;
+            om[c] += half * F[3 + c] * ii;
+          }
+        }
+        continue;
+      }
+    }
     const double r = std::sqrt(x[0] * x[0] + x[1] * x[1]);
     // One contact with a surface: normal, foot, wall velocity, law, history slot.
     auto touch = [&](const WallPoint& q, const ContactLaw& law, double wall_omega, double* hist,
@@ -281,8 +333,6 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
         push(*recs, out);
       }
     };
-    double* hc = &wall_shear_[2 * i3];
-    double* hf = &wall_shear_[2 * i3 + 3];
     bool cyl = false;
     if (cfg_.barrel && w.barrel_radius_m - r < R) {
       touch(barrel_point(w, x[0], x[1], x[2]), cfg_.barrel_law, 0.0, hc,
@@ -295,19 +345,44 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
     }
     if (!cyl) hc[0] = hc[1] = hc[2] = 0.0;
     bool fl = false;
-    if (cfg_.flight && r > 0 &&
-        flight_may_touch_approx(w, theta, x[0], x[1], x[2], r, R + w.half_thickness_m)) {
-      const double a = flight_offset(w, theta, x[0], x[1], x[2]);
-      if (flight_may_touch(w, a, r, R + w.half_thickness_m)) {
-        const WallPoint q = flight_point(w, x[0], x[1], x[2], a);
-        if (q.gap < R) {
-          touch(q, cfg_.flight_law, omega, hf,
-                static_cast<int>(a >= 0 ? Surface::trailing : Surface::leading));
-          fl = true;
+    double flight_lb = kFar;
+    if (cfg_.flight) {
+      flight_lb = 0;
+      if (r > 0) {
+        const double aa = flight_offset_approx(w, theta, x[0], x[1], x[2]);
+        // No margin inside the shaft radius: there, far from the flight, flight_point's Newton
+        // iteration may end on a foot off the helicoid (tests/dem/test_walls.cpp).
+        if (r >= w.shaft_radius_m)
+          flight_lb = flight_distance_bound(
+              w, std::fabs(aa) - w.half_thickness_m - w.lead_m * kFastAtan2Error, r);
+        if (flight_may_touch_approx_at(w, aa, r, R + w.half_thickness_m)) {
+          const double a = flight_offset(w, theta, x[0], x[1], x[2]);
+          if (flight_may_touch(w, a, r, R + w.half_thickness_m)) {
+            const WallPoint q = flight_point(w, x[0], x[1], x[2], a);
+            if (q.gap < R) {
+              touch(q, cfg_.flight_law, omega, hf,
+                    static_cast<int>(a >= 0 ? Surface::trailing : Surface::leading));
+              fl = true;
+            }
+          }
         }
       }
     }
     if (!fl) hf[0] = hf[1] = hf[2] = 0.0;
+    // New margins at this centre (less its distance to the single-precision reference point).
+    {
+      double cyl_lb = kFar;
+      if (cfg_.barrel) cyl_lb = w.barrel_radius_m - r;
+      if (cfg_.shaft) cyl_lb = std::min(cyl_lb, r - w.shaft_radius_m);
+      g.x = static_cast<float>(x[0]);
+      g.y = static_cast<float>(x[1]);
+      g.z = static_cast<float>(x[2]);
+      const double ex = x[0] - g.x, ey = x[1] - g.y, ez = x[2] - g.z;
+      const double off = std::sqrt(ex * ex + ey * ey + ez * ez);
+      g.cyl = float_below(cyl_lb - off);
+      g.flight = float_below(flight_lb - off);
+      g.stamp = now;
+    }
     if (kick) {
       const double im = inv_mass(i), ii = inv_inertia(i);
       for (int c = 0; c < 3; ++c) {

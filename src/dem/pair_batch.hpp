@@ -1,8 +1,23 @@
 #pragma once
 // The batch of touching pairs that System::pair_forces hands to the contact kernel
-// (pair_kernel.hpp).
+// (pair_kernel.hpp), and the wall margins of the part's slots (System::finish_forces), both kept
+// per part so that each part writes only its own.
+
+#include <cstdint>
+#include <vector>
 
 namespace screwflow::dem {
+
+// What finish_forces knows of one slot's walls: at the reference point (x, y, z) (m, single
+// precision) and screw rotation step `stamp` (the low 32 bits), the cylinders (barrel, shaft) were
+// at least `cyl` and the flight at least `flight` away (m, rounded down, already less the distance
+// from the centre then to the reference point). Pure geometry, whichever particle is in the slot:
+// zeros (no margin) until first set.
+struct WallMargin {
+  float x = 0, y = 0, z = 0;
+  float cyl = 0, flight = 0;
+  std::uint32_t stamp = 0;
+};
 
 // Touching pairs (i, j) of one thread, at most kSize: list entry k, slots i and j, separation
 // x_i - x_j (m, periodic image) and its square, radii R_i and R_j (m), v_i - v_j (m/s), R_i w_i
@@ -15,6 +30,10 @@ struct PairBatch {
   double dv0[kSize], dv1[kSize], dv2[kSize], ws0[kSize], ws1[kSize], ws2[kSize];
   double h0[kSize], h1[kSize], h2[kSize];
   double f0[kSize], f1[kSize], f2[kSize], t0[kSize], t1[kSize], t2[kSize];
+  // Wall margins of slots wall_first .. wall_first + wall.size() - 1 (the part's range when last
+  // used; reset when the range changes).
+  int wall_first = -1;
+  std::vector<WallMargin> wall;
 };
 
 }  // namespace screwflow::dem

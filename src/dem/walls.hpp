@@ -21,6 +21,7 @@
 // - 2 r r_tip cos(psi) + (a' + h psi)^2, also by Newton. Beyond the tip within the flight's axial
 // span the nearest point is on the tip cylinder.
 
+#include <algorithm>
 #include <cmath>
 
 namespace screwflow::dem {
@@ -108,14 +109,42 @@ inline double fast_atan2(double y, double x) {
 // A cheaper pre-test of flight_may_touch(w, flight_offset(w, Theta, x, y, z), r, reach): false only
 // when that is false. The approximate angle moves the offset by at most h kFastAtan2Error (a
 // difference of 2 pi is a whole pitch, which the reduction to the nearest sheet removes).
-inline bool flight_may_touch_approx(const WallGeometry& w, double screw_angle_rad, double x,
-                                    double y, double z, double r, double reach) {
+// flight_offset() with fast_atan2: within h kFastAtan2Error of it in magnitude (|a| moves by at
+// most that; a difference of 2 pi is a whole pitch, which the reduction to the nearest sheet
+// removes).
+inline double flight_offset_approx(const WallGeometry& w, double screw_angle_rad, double x,
+                                   double y, double z) {
   const double a0 = z + w.lead_m * (fast_atan2(y, x) - screw_angle_rad);
-  const double a = a0 - w.pitch_m * std::floor(a0 / w.pitch_m + 0.5);
+  return a0 - w.pitch_m * std::floor(a0 / w.pitch_m + 0.5);
+}
+
+// flight_may_touch_approx() given a = flight_offset_approx().
+inline bool flight_may_touch_approx_at(const WallGeometry& w, double a, double r, double reach) {
   // flight_may_touch's test times r^2 (no division): ap^2 r^2 <= reach^2 (r^2 + (pi h / 2)^2).
   const double c = 1.5707963267948966 * w.lead_m;
   const double ap = std::fabs(a) - w.half_thickness_m - w.lead_m * kFastAtan2Error;
   return ap <= 0 || ap * ap * (r * r) <= reach * reach * (r * r + c * c);
+}
+
+inline bool flight_may_touch_approx(const WallGeometry& w, double screw_angle_rad, double x,
+                                    double y, double z, double r, double reach) {
+  return flight_may_touch_approx_at(w, flight_offset_approx(w, screw_angle_rad, x, y, z), r, reach);
+}
+
+// A lower bound on the distance from a centre at radius r > 0 to the flight, given ap <= |a| - t/2
+// (a: the axial offset from the nearest sheet). It bounds the distance to the infinite thick
+// helicoid (all radii, every sheet), which contains the flight and every foot flight_point() takes
+// (faces and edge helices lie on its faces). A face point at angle theta + psi, radius rho >= 0:
+// for |psi| <= pi/2, d^2 >= r^2 sin^2 psi + (A + h psi)^2 >= (2 r psi / pi)^2 + (A + h psi)^2 >=
+// A^2 r^2 / (r^2 + (pi h / 2)^2), A >= ap the face's axial offset (the other face's is ap + t); for
+// |psi| > pi/2, cos psi < 0 and d^2 >= r^2. So d >= min(ap r / sqrt(r^2 + (pi h / 2)^2), r), and 0
+// when ap <= 0. The helicoid is invariant under the screw motion, so turning the screw by dTheta
+// moves it by h |dTheta| at most (an axial translation), and the bound is 1-Lipschitz in the
+// centre.
+inline double flight_distance_bound(const WallGeometry& w, double ap, double r) {
+  if (!(ap > 0)) return 0.0;
+  const double c = 1.5707963267948966 * w.lead_m;
+  return std::min(ap * r / std::sqrt(r * r + c * c), r);
 }
 
 // Flight: the nearest point of the flight surface. a: the axial offset from flight_offset().

@@ -239,3 +239,85 @@ TEST_CASE("The approximate angle's pre-test never rejects what the exact test ac
   CHECK(rejected > 10000);  // and it does reject
   CHECK(accepted > 10000);
 }
+
+TEST_CASE("The flight distance bound excludes every contact the flight test finds",
+          "[dem][walls]") {
+  // flight_distance_bound from the approximate offset (as the wall margins use it): where the
+  // flight test (the pre-tests, then flight_point's gap < R, as System::finish_forces does it)
+  // finds a contact of radius R, the bound is below R; and it stays so for a centre moved by e and
+  // the screw turned by dTheta when the bound less |e| and h |dTheta| is used (the margins' motion
+  // rule). Random centres from the shaft to beyond the barrel; then the bound against the nearest
+  // point of the flight surface sampled over the whole turn (both faces, three sheets).
+  const WallGeometry w = walls();
+  const double c = w.half_thickness_m + w.lead_m * kFastAtan2Error;
+  auto bound = [&](double theta, const double x[3]) {
+    const double r = std::hypot(x[0], x[1]);
+    return flight_distance_bound(w, std::fabs(flight_offset_approx(w, theta, x[0], x[1], x[2])) - c,
+                                 r);
+  };
+  auto touches = [&](double theta, const double x[3], double R) {
+    const double r = std::hypot(x[0], x[1]);
+    const double reach = R + w.half_thickness_m;
+    if (!flight_may_touch_approx(w, theta, x[0], x[1], x[2], r, reach)) return false;
+    const double a = flight_offset(w, theta, x[0], x[1], x[2]);
+    if (!flight_may_touch(w, a, r, reach)) return false;
+    return flight_point(w, x[0], x[1], x[2], a).gap < R;
+  };
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  int positive = 0, tight = 0, contacts = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double r = w.shaft_radius_m + 6.0 * u(rng);
+    const double phi = 2 * kPi * u(rng) - kPi;
+    const double x[3] = {r * std::cos(phi), r * std::sin(phi), w.pitch_m * u(rng)};
+    const double theta = 20 * u(rng) - 10, R = 0.2 + 0.8 * u(rng);
+    const double b = bound(theta, x);
+    INFO("r " << r << " phi " << phi << " z " << x[2] << " theta " << theta << " R " << R);
+    REQUIRE(b >= 0);
+    if (touches(theta, x, R)) {
+      REQUIRE(b < R);
+      ++contacts;
+    }
+    if (b > 0) {
+      const double a = flight_offset(w, theta, x[0], x[1], x[2]);
+      const double d = flight_point(w, x[0], x[1], x[2], a).gap;
+      positive += 1;
+      tight += std::fabs(a) < 0.25 * w.pitch_m && b > 0.5 * d;
+    }
+    // Moved and turned.
+    const double e[3] = {0.3 * (u(rng) - 0.5), 0.3 * (u(rng) - 0.5), 0.3 * (u(rng) - 0.5)};
+    const double dtheta = 0.2 * (u(rng) - 0.5);
+    const double y[3] = {x[0] + e[0], x[1] + e[1], x[2] + e[2]};
+    const double moved =
+        b - std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) - w.lead_m * std::fabs(dtheta);
+    if (touches(theta + dtheta, y, R)) REQUIRE(moved < R);
+  }
+  CHECK(contacts > 10000);
+  CHECK(positive > 100000);  // not vacuous: most centres are outside the flight by a margin
+  CHECK(tight > 50000);      // and near the flight the bound is within a factor 2
+  // The sampled surface over the whole turn (screw angle 0): the bound is below its nearest point.
+  for (int k = 0; k < 200; ++k) {
+    const double r = w.shaft_radius_m + 6.0 * u(rng);
+    const double phi = 2 * kPi * u(rng) - kPi;
+    const double x[3] = {r * std::cos(phi), r * std::sin(phi), w.pitch_m * u(rng)};
+    double best = 1e300;
+    for (int s = -1; s <= 1; ++s) {
+      for (int ip = 0; ip < 720; ++ip) {
+        const double ang = -kPi + 2 * kPi * ip / 720.0;
+        for (double side : {-1.0, 1.0}) {
+          for (int ir = 0; ir <= 80; ++ir) {
+            const double rho = w.shaft_radius_m + (w.tip_radius_m - w.shaft_radius_m) * ir / 80.0;
+            const double p[3] = {rho * std::cos(ang), rho * std::sin(ang),
+                                 -w.lead_m * ang + side * w.half_thickness_m + s * w.pitch_m};
+            const double dx = x[0] - p[0], dy = x[1] - p[1];
+            double dz = x[2] - p[2];
+            dz -= w.pitch_m * std::round(dz / w.pitch_m);
+            best = std::min(best, dx * dx + dy * dy + dz * dz);
+          }
+        }
+      }
+    }
+    INFO("r " << r << " phi " << phi << " z " << x[2]);
+    CHECK(bound(0.0, x) <= std::sqrt(best) + 1e-12);
+  }
+}
