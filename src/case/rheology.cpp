@@ -3,6 +3,7 @@
 // [particles.key] matches the case's [dem] particles. Keys documented in cases/README.md.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -238,105 +239,140 @@ void find_entry(const CaseSpec& c, const std::string& file, TableEntry& out) {
                        "result to the table, or give [material] mu_s, mu_2, I_0");
 }
 
+// The [material] wall-layer curve keys, the member each fills and its variable: every wall's, the
+// barrel's, the shaft's and the flight's curve f(K), then the same four f(E).
+struct CurveKey {
+  const char* key;
+  SlipLimitCurve MaterialRheology::*curve;
+  bool lateral;  // f(K) ("layer"), else f(E) ("layer-rate")
+};
+constexpr CurveKey kCurveKeys[8] = {
+    {"wall_lateral_slip_limit", &MaterialRheology::wall_lateral, true},
+    {"barrel_lateral_slip_limit", &MaterialRheology::barrel_lateral, true},
+    {"shaft_lateral_slip_limit", &MaterialRheology::shaft_lateral, true},
+    {"flight_lateral_slip_limit", &MaterialRheology::flight_lateral, true},
+    {"wall_strain_rate_slip_limit", &MaterialRheology::wall_rate, false},
+    {"barrel_strain_rate_slip_limit", &MaterialRheology::barrel_rate, false},
+    {"shaft_strain_rate_slip_limit", &MaterialRheology::shaft_rate, false},
+    {"flight_strain_rate_slip_limit", &MaterialRheology::flight_rate, false}};
+
+// The four keys of one variable (every wall, barrel, shaft, flight).
+const CurveKey* curve_keys(bool lateral) {
+  return kCurveKeys + (lateral ? 0 : 4);
+}
+
+// A curve key given for the other law (or for "contact") would be ignored: refused.
+void reject_curves_of_another_law(const CaseSpec& c, const std::string& file) {
+  const MaterialRheology& m = c.material_rheology;
+  const bool use_rate = c.model.wall_layer_law && c.model.wall_layer_rate;
+  const bool use_lateral = c.model.wall_layer_law && !c.model.wall_layer_rate;
+  for (const CurveKey& k : kCurveKeys) {
+    if ((k.lateral ? use_lateral : use_rate) || (m.*k.curve).empty()) continue;
+    throw InputError(file, std::string("material.") + k.key, "(a curve)",
+                     k.lateral ? "is used only with model.wall_law = \"layer\" (\"contact\", the "
+                                 "default, keeps Coulomb walls at the [friction] coefficients; "
+                                 "\"layer-rate\" reads the *_strain_rate_slip_limit curves)"
+                               : "is used only with model.wall_law = \"layer-rate\" (\"contact\", "
+                                 "the default, keeps Coulomb walls at the [friction] coefficients; "
+                                 "\"layer\" reads the *_lateral_slip_limit curves)");
+  }
+}
+
+// A wall of the screw: its contact friction, its own [material] curve (else every wall's) and the
+// curve resolved for it.
+struct LayerWall {
+  const char* name;
+  double friction;
+  const SlipLimitCurve* own;
+  SlipLimitCurve* out;
+};
+std::array<LayerWall, 3> layer_walls(CaseSpec& c, const CurveKey* given) {
+  const MaterialRheology& m = c.material_rheology;
+  BulkRheology& b = c.model.rheology;
+  return {{{"barrel", c.friction.barrel, &(m.*given[1].curve), &b.barrel_layer},
+           {"shaft", c.friction.shaft, &(m.*given[2].curve), &b.shaft_layer},
+           {"flight", c.friction.flight, &(m.*given[3].curve), &b.flight_layer}}};
+}
+
+// Each wall's curve from [material]: its own key, else the every-wall key.
+void curves_from_material(const MaterialRheology& m, const CurveKey* given,
+                          const std::array<LayerWall, 3>& walls) {
+  for (const auto& w : walls) *w.out = w.own->empty() ? m.*given[0].curve : *w.own;
+}
+
+// Each wall with friction from the table entry of the [dem] particles: the [[particles.wall]]
+// entry of its contact friction, its (x_key, f_key) arrays (none: no curve).
+void curves_from_table(const CaseSpec& c, const std::string& file, TableEntry& table, bool use_rate,
+                       const std::string& law_name, const std::array<LayerWall, 3>& walls) {
+  const std::string variable = use_rate ? "strain_rate" : "lateral";
+  if (!c.dem.present)
+    throw InputError(file, "model.wall_law", law_name,
+                     "needs the wall-layer curves: [material] wall_" + variable +
+                         "_slip_limit = [[x, f], ...] (or barrel_, shaft_, flight_" + variable +
+                         "_slip_limit), or a [dem] section whose particles are in the rheology "
+                         "table");
+  if (!table.entry) find_entry(c, file, table);
+  const auto* entries = (*table.entry)["wall"].as_array();
+  if (!entries) return;
+  const char* x_key = use_rate ? "strain_rate" : "lateral_ratio";
+  const char* f_key = use_rate ? "strain_rate_slip_limit" : "lateral_slip_limit";
+  for (const auto& w : walls) {
+    if (!(w.friction > 0)) continue;
+    for (const auto& e : *entries) {
+      const auto* t = e.as_table();
+      const auto f = t ? (*t)["friction"].value<double>() : std::nullopt;
+      if (!f || !close(*f, w.friction)) continue;
+      *w.out = table_curve(
+          *t, table.path, "particles.wall (" + table.name + ", friction " + format_number(*f) + ")",
+          x_key, f_key);
+      break;
+    }
+  }
+}
+
+// " (barrel, ...)" the walls on the layer law (friction > 0 and a curve), "; contact friction:
+// shaft, ..." the others.
+std::string wall_lists(const std::array<LayerWall, 3>& walls) {
+  std::string layer, contact;
+  for (const auto& w : walls) {
+    std::string& list = w.friction > 0 && !w.out->empty() ? layer : contact;
+    list += (list.empty() ? "" : ", ") + std::string(w.name);
+  }
+  std::string out = " (" + (layer.empty() ? std::string("no wall") : layer) + ")";
+  if (!contact.empty()) out += "; contact friction: " + contact;
+  return out;
+}
+
 // The wall-layer law's curves (model.wall_law = "layer" f(K), "layer-rate" f(E)): from [material]
 // when any curve key of that variable is given (a wall without one keeps Coulomb at its contact
 // friction), else from the table entry of the [dem] particles, each wall matched by its contact
 // friction to a [[particles.wall]] entry with the variable's two arrays (no such entry: Coulomb at
 // its contact friction).
 void resolve_wall_law(CaseSpec& c, const std::string& file, TableEntry& table) {
-  const MaterialRheology& m = c.material_rheology;
+  reject_curves_of_another_law(c, file);
   BulkRheology& b = c.model.rheology;
-  using Given = std::pair<const char*, const SlipLimitCurve*>;
-  const Given lateral[4] = {{"wall_lateral_slip_limit", &m.wall_lateral},
-                            {"barrel_lateral_slip_limit", &m.barrel_lateral},
-                            {"shaft_lateral_slip_limit", &m.shaft_lateral},
-                            {"flight_lateral_slip_limit", &m.flight_lateral}};
-  const Given rate[4] = {{"wall_strain_rate_slip_limit", &m.wall_rate},
-                         {"barrel_strain_rate_slip_limit", &m.barrel_rate},
-                         {"shaft_strain_rate_slip_limit", &m.shaft_rate},
-                         {"flight_strain_rate_slip_limit", &m.flight_rate}};
-  const bool use_rate = c.model.wall_layer_law && c.model.wall_layer_rate;
-  const bool use_lateral = c.model.wall_layer_law && !c.model.wall_layer_rate;
-  for (const auto& g : lateral)
-    if (!use_lateral && !g.second->empty())
-      throw InputError(file, std::string("material.") + g.first, "(a curve)",
-                       "is used only with model.wall_law = \"layer\" (\"contact\", the default, "
-                       "keeps Coulomb walls at the [friction] coefficients; \"layer-rate\" reads "
-                       "the *_strain_rate_slip_limit curves)");
-  for (const auto& g : rate)
-    if (!use_rate && !g.second->empty())
-      throw InputError(file, std::string("material.") + g.first, "(a curve)",
-                       "is used only with model.wall_law = \"layer-rate\" (\"contact\", the "
-                       "default, keeps Coulomb walls at the [friction] coefficients; \"layer\" "
-                       "reads the *_lateral_slip_limit curves)");
   if (!c.model.wall_layer_law) {
     b.wall_source = "contact friction";
     return;
   }
-  const Given* given = use_rate ? rate : lateral;
-  const std::string variable = use_rate ? "strain_rate" : "lateral";
+  const bool use_rate = c.model.wall_layer_rate;
   const std::string law_name = use_rate ? "\"layer-rate\"" : "\"layer\"";
   if (use_rate && !(b.particle_diameter_m > 0))
     throw InputError(file, "model.wall_law", law_name,
                      "needs the grain size d_p of E = (s_hat.D.s_hat) d_p / |s|: give "
                      "material.particle_diameter (m) or a [dem] section");
-  const bool any_given =
-      std::any_of(given, given + 4, [](const Given& g) { return !g.second->empty(); });
-  struct WallRef {
-    const char* name;
-    double friction;
-    const SlipLimitCurve* own;
-    SlipLimitCurve* out;
-  };
-  const WallRef walls[3] = {{"barrel", c.friction.barrel, given[1].second, &b.barrel_layer},
-                            {"shaft", c.friction.shaft, given[2].second, &b.shaft_layer},
-                            {"flight", c.friction.flight, given[3].second, &b.flight_layer}};
-  std::string layer, contact;
-  auto note = [](std::string& list, const char* name) {
-    list += (list.empty() ? "" : ", ") + std::string(name);
-  };
+  const MaterialRheology& m = c.material_rheology;
+  const CurveKey* given = curve_keys(!use_rate);
+  const auto walls = layer_walls(c, given);
   const std::string law = use_rate ? "layer law f(E)" : "layer law f(K)";
-  if (any_given) {
-    for (const auto& w : walls) {
-      *w.out = w.own->empty() ? *given[0].second : *w.own;
-      if (w.friction > 0 && !w.out->empty())
-        note(layer, w.name);
-      else
-        note(contact, w.name);
-    }
+  if (std::any_of(given, given + 4, [&](const CurveKey& k) { return !(m.*k.curve).empty(); })) {
+    curves_from_material(m, given, walls);
     b.wall_source = law + " from [material]";
   } else {
-    if (!c.dem.present)
-      throw InputError(file, "model.wall_law", law_name,
-                       "needs the wall-layer curves: [material] wall_" + variable +
-                           "_slip_limit = [[x, f], ...] (or barrel_, shaft_, flight_" + variable +
-                           "_slip_limit), or a [dem] section whose particles are in the rheology "
-                           "table");
-    if (!table.entry) find_entry(c, file, table);
-    const auto* entries = (*table.entry)["wall"].as_array();
-    const char* x_key = use_rate ? "strain_rate" : "lateral_ratio";
-    const char* f_key = use_rate ? "strain_rate_slip_limit" : "lateral_slip_limit";
-    for (const auto& w : walls) {
-      if (w.friction > 0 && entries)
-        for (const auto& e : *entries) {
-          const auto* t = e.as_table();
-          const auto f = t ? (*t)["friction"].value<double>() : std::nullopt;
-          if (!f || !close(*f, w.friction)) continue;
-          *w.out =
-              table_curve(*t, table.path,
-                          "particles.wall (" + table.name + ", friction " + format_number(*f) + ")",
-                          x_key, f_key);
-          break;
-        }
-      if (w.friction > 0 && !w.out->empty())
-        note(layer, w.name);
-      else
-        note(contact, w.name);
-    }
+    curves_from_table(c, file, table, use_rate, law_name, walls);
     b.wall_source = law + " from " + table.path + ": " + table.name;
   }
-  b.wall_source += " (" + (layer.empty() ? std::string("no wall") : layer) + ")";
-  if (!contact.empty()) b.wall_source += "; contact friction: " + contact;
+  b.wall_source += wall_lists(walls);
 }
 
 }  // namespace
@@ -357,14 +393,7 @@ void read_bulk_rheology_keys(Section& s, MaterialRheology& m) {
     s.require_positive("particle_diameter", *dp);
     m.particle_diameter_m = *dp;
   }
-  m.wall_lateral = read_curve(s, "wall_lateral_slip_limit");
-  m.barrel_lateral = read_curve(s, "barrel_lateral_slip_limit");
-  m.shaft_lateral = read_curve(s, "shaft_lateral_slip_limit");
-  m.flight_lateral = read_curve(s, "flight_lateral_slip_limit");
-  m.wall_rate = read_curve(s, "wall_strain_rate_slip_limit", false);
-  m.barrel_rate = read_curve(s, "barrel_strain_rate_slip_limit", false);
-  m.shaft_rate = read_curve(s, "shaft_strain_rate_slip_limit", false);
-  m.flight_rate = read_curve(s, "flight_strain_rate_slip_limit", false);
+  for (const CurveKey& k : kCurveKeys) m.*k.curve = read_curve(s, k.key, k.lateral);
 }
 
 namespace {
@@ -375,18 +404,9 @@ void reject_wall_law_without_sheared(const CaseSpec& c, const std::string& file)
     throw InputError(file, "model.wall_law", c.model.wall_layer_rate ? "layer-rate" : "layer",
                      "applies only to model.kinematics = \"sheared\"");
   const MaterialRheology& m = c.material_rheology;
-  const std::pair<const SlipLimitCurve*, const char*> curves[] = {
-      {&m.wall_lateral, "wall_lateral_slip_limit"},
-      {&m.barrel_lateral, "barrel_lateral_slip_limit"},
-      {&m.shaft_lateral, "shaft_lateral_slip_limit"},
-      {&m.flight_lateral, "flight_lateral_slip_limit"},
-      {&m.wall_rate, "wall_strain_rate_slip_limit"},
-      {&m.barrel_rate, "barrel_strain_rate_slip_limit"},
-      {&m.shaft_rate, "shaft_strain_rate_slip_limit"},
-      {&m.flight_rate, "flight_strain_rate_slip_limit"}};
-  for (const auto& [curve, key] : curves)
-    if (!curve->empty())
-      throw InputError(file, std::string("material.") + key, "[[...]]",
+  for (const CurveKey& k : kCurveKeys)
+    if (!(m.*k.curve).empty())
+      throw InputError(file, std::string("material.") + k.key, "[[...]]",
                        "a wall-layer curve applies only to model.kinematics = \"sheared\"");
 }
 
