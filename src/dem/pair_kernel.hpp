@@ -11,12 +11,20 @@
 
 namespace screwflow::dem {
 
+#if defined(__GNUC__)
+#define SCREWFLOW_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define SCREWFLOW_ALWAYS_INLINE inline
+#endif
+
 // Forces of pairs 0 .. m-1 of b by contact_force() (Friction: the law has mu > 0 and k_t > 0;
 // otherwise the histories are zeroed), the same operations in the same order, so bit-identical
 // to it. The contact-point velocity is v = (v_i - v_j) - (R_i w_i + R_j w_j) x n, the overlap
-// delta = (R_i + R_j) - r. Returns the largest delta / (2 min(R_i, R_j)).
+// delta = (R_i + R_j) - r. Returns the largest delta / (2 min(R_i, R_j)). For the baseline
+// instruction set; pair_kernel() below picks a wider one where the processor has it.
 template <bool Friction>
-double pair_kernel(PairBatch& b, int m, const ContactLaw& law_in, double dt) {
+SCREWFLOW_ALWAYS_INLINE double pair_kernel_generic(PairBatch& b, int m, const ContactLaw& law_in,
+                                                   double dt) {
   const ContactLaw law = law_in;
   double mr = 0;
 // The simd request is for GCC, which vectorises this loop; clang (the sanitizer build) does not and
@@ -60,6 +68,31 @@ double pair_kernel(PairBatch& b, int m, const ContactLaw& law_in, double dt) {
     mr = mr > ratio ? mr : ratio;
   }
   return mr;
+}
+
+// The same loop compiled for AVX2 (four pairs at a time) on x86-64, chosen at run time. AVX2
+// without FMA: every operation is the same IEEE operation on more lanes (no contraction, as FMA
+// is not enabled), so the results are those of pair_kernel_generic to the bit.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__AVX2__)
+#define SCREWFLOW_PAIR_KERNEL_AVX2 1
+template <bool Friction>
+__attribute__((target("avx2"))) double pair_kernel_avx2(PairBatch& b, int m, const ContactLaw& law,
+                                                        double dt) {
+  return pair_kernel_generic<Friction>(b, m, law, dt);
+}
+
+inline bool pair_kernel_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
+
+template <bool Friction>
+double pair_kernel(PairBatch& b, int m, const ContactLaw& law, double dt) {
+#ifdef SCREWFLOW_PAIR_KERNEL_AVX2
+  if (pair_kernel_has_avx2()) return pair_kernel_avx2<Friction>(b, m, law, dt);
+#endif
+  return pair_kernel_generic<Friction>(b, m, law, dt);
 }
 
 }  // namespace screwflow::dem

@@ -419,6 +419,23 @@ TEST_CASE("The batched pair kernel gives contact_force's forces and histories to
     }
     const PairBatch in = b;
     const double mr = pair_kernel<true>(b, m, law, dt);
+    {
+      // The baseline build of the loop and the one pair_kernel() chose (AVX2 where the processor
+      // has it): the same bits.
+      PairBatch g = in;
+      REQUIRE(pair_kernel_generic<true>(g, m, law, dt) == mr);
+      for (int q = 0; q < m; ++q) {
+        REQUIRE(g.f0[q] == b.f0[q]);
+        REQUIRE(g.f1[q] == b.f1[q]);
+        REQUIRE(g.f2[q] == b.f2[q]);
+        REQUIRE(g.t0[q] == b.t0[q]);
+        REQUIRE(g.t1[q] == b.t1[q]);
+        REQUIRE(g.t2[q] == b.t2[q]);
+        REQUIRE(g.h0[q] == b.h0[q]);
+        REQUIRE(g.h1[q] == b.h1[q]);
+        REQUIRE(g.h2[q] == b.h2[q]);
+      }
+    }
     if (mu == 0.0) {
       // The frictionless kernel on the same pairs: the same forces.
       PairBatch c = in;
