@@ -30,6 +30,34 @@ inline void cpu_relax() {
 // waiting thread at most this much of a core.
 constexpr auto kSpin = std::chrono::microseconds(40);
 
+// Sizes v for m values: an eighth above when it grows, trimmed (trim) when a quarter above. The
+// old contents are not kept.
+template <class V>
+void fit(V& v, std::size_t m, bool trim) {
+  if (v.size() >= m && !(trim && v.size() > m + m / 4 + 64)) return;
+  V(m + m / 8 + 64).swap(v);
+}
+
+// Sizes w for n values a slot of v (the histories beside their partners), contents not kept.
+template <class V, class W>
+void fit_beside(const V& v, W& w, std::size_t n) {
+  if (w.size() != n * v.size()) W(n * v.size()).swap(w);
+}
+
+// Grows v by an eighth (at least 64), keeping its contents (reserve first: resize alone may
+// double the capacity).
+template <class V>
+void grow(V& v) {
+  const std::size_t n = v.size() + v.size() / 8 + 64;
+  v.reserve(n);
+  v.resize(n);
+}
+
+// Work of a slot against that of a list entry, for the split of the slots among the threads: the
+// kick, drift, walls and closing sum of a slot cost about as much as three entries' pair forces
+// (one thread at 3k particles: about 0.07 us a slot, 0.024 us an entry).
+constexpr long long kSlotWork = 3;
+
 // Bits of x spread to every third bit (x < 2^21).
 inline std::uint64_t spread3(std::uint64_t x) {
   x &= 0x1fffff;
@@ -180,6 +208,7 @@ void System::alloc_thread_arrays() {
   thread_buf_.assign(T, {});
   for (int t = 1; t < T; ++t)
     thread_buf_[t].assign(6 * static_cast<std::size_t>(n_ - range_[t]), 0.0);
+  part_list_.assign(static_cast<std::size_t>(T), PartList{});
   thread_max_.assign(T, 0.0);
   thread_disp_.assign(T, 0.0);
   thread_escaped_.assign(T, 0);
@@ -236,7 +265,8 @@ void System::prepare() {
   cell_items_.assign(n_, 0);
   particle_cell_.assign(n_, 0);
   start_.assign(n_ + 1, 0);
-  carry_start_.assign(n_ + 1, 0);
+  list_end_.assign(n_, 0);
+  carry_end_.assign(n_, 0);
   build_pos_.assign(3 * static_cast<std::size_t>(n_), 0.0f);
   alloc_thread_arrays();
   prepared_ = true;
@@ -246,6 +276,37 @@ void System::prepare() {
     team_.get()->run(f);
   else
     f(0);
+  balance();
+}
+
+// The split of the slots among the threads: contiguous ranges of about equal work, a slot counting
+// kSlotWork and each of its list entries one (integers: the split is a function of the list alone,
+// the same in every mode and after a checkpoint's restore). A thread's buffer grows (an eighth
+// above) when its range starts earlier (its contents are zero between steps).
+void System::balance() {
+  const int T = threads_;
+  range_.assign(T + 1, 0);
+  range_[T] = n_;
+  const long long total = static_cast<long long>(start_[n_]) + kSlotWork * n_;
+  // Buffers are trimmed at a reorder when a quarter above their need (as the list).
+  const bool trim = sort_step_ == steps_;
+  auto work_before = [&](int i) { return static_cast<long long>(start_[i]) + kSlotWork * i; };
+  for (int t = 1; t < T; ++t) {
+    const long long target = total * t / T;
+    int lo = range_[t - 1], hi = n_;  // the first slot with work_before >= target
+    while (lo < hi) {
+      const int mid = lo + (hi - lo) / 2;
+      if (work_before(mid) < target)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    range_[t] = lo;
+    const std::size_t need = 6 * static_cast<std::size_t>(n_ - lo);
+    std::vector<double>& buf = thread_buf_[t];
+    if (buf.size() < need || (trim && buf.size() > need + need / 4 + 64))
+      std::vector<double>(need + (buf.size() < need ? need / 8 : 0), 0.0).swap(buf);
+  }
 }
 
 void System::build_cells() {
@@ -325,25 +386,33 @@ void System::sort_slots() {
   permute(id_, 1);
   for (int s = 0; s < n_; ++s) slot_[id_[s]] = s;
 
-  // Histories in contact, by new owner slot (the lower of the two); swapping the owner negates.
-  // Two passes over the list: counts per owner, then the entries (in list order per owner).
+  // Histories in contact, by new owner slot (the lower of the two) into the owner's part's carry
+  // (build_list); swapping the owner negates. Two passes over the list: counts per owner, then the
+  // entries (in list order per owner).
   const int* new_slot = sort_new_.data();
   const int used = start_.empty() ? 0 : start_[n_];
-  std::fill(carry_start_.begin(), carry_start_.end(), 0);
-  std::size_t total = 0;
+  std::fill(carry_end_.begin(), carry_end_.end(), 0);
   for (int a = 0; a < n_ && used > 0; ++a) {
     for (int k = start_[a]; k < start_[a + 1]; ++k) {
       const double* h = &shear_[3 * static_cast<std::size_t>(k)];
       if (h[0] == 0 && h[1] == 0 && h[2] == 0) continue;
-      ++carry_start_[std::min(new_slot[a], new_slot[nbr_[k]]) + 1];
-      ++total;
+      ++carry_end_[std::min(new_slot[a], new_slot[nbr_[k]])];
     }
   }
-  for (int i = 0; i < n_; ++i) carry_start_[i + 1] += carry_start_[i];
-  size_carry(total, true);
-  // The fill cursor of each owner: particle_cell_ (recomputed by build_cells() after the sort).
+  // Each owner's end from its part's first slot; the fill cursor of each owner at its begin
+  // (particle_cell_, recomputed by build_cells() after the sort).
   int* fill = particle_cell_.data();
-  std::copy(carry_start_.begin(), carry_start_.end() - 1, fill);
+  const int T = static_cast<int>(range_.size()) - 1;
+  for (int t = 0; t < T; ++t) {
+    int m = 0;
+    for (int a = range_[t]; a < range_[t + 1]; ++a) {
+      fill[a] = m;
+      m += carry_end_[a];
+      carry_end_[a] = m;
+    }
+    fit(part_list_[t].carry_j, static_cast<std::size_t>(m), true);
+    fit_beside(part_list_[t].carry_j, part_list_[t].carry_xi, 3);
+  }
   for (int a = 0; a < n_ && used > 0; ++a) {
     for (int k = start_[a]; k < start_[a + 1]; ++k) {
       const double* h = &shear_[3 * static_cast<std::size_t>(k)];
@@ -354,57 +423,34 @@ void System::sort_slots() {
         std::swap(i, j);
         sg = -1.0;
       }
+      PartList& pl = part_list_[static_cast<std::size_t>(
+          std::upper_bound(range_.begin(), range_.end(), i) - range_.begin() - 1)];
       const int at = fill[i]++;
-      carry_j_[at] = j;
-      for (int c = 0; c < 3; ++c) carry_xi_[3 * static_cast<std::size_t>(at) + c] = sg * h[c];
+      pl.carry_j[static_cast<std::size_t>(at)] = j;
+      for (int c = 0; c < 3; ++c) pl.carry_xi[3 * static_cast<std::size_t>(at) + c] = sg * h[c];
     }
   }
   sort_step_ = steps_;
 }
 
-// Sizes the carried-history arrays for m entries: an eighth above when they grow, trimmed (trim)
-// when they are a quarter above. The old contents are not kept.
-void System::size_carry(std::size_t m, bool trim) {
-  if (carry_j_.size() >= m && !(trim && carry_j_.size() > m + m / 4 + 64)) return;
-  const std::size_t cap = m + m / 8 + 64;
-  std::vector<int>(cap).swap(carry_j_);
-  std::vector<double>(3 * cap).swap(carry_xi_);
-}
-
-// The list rebuild in four phases (parts()): cells (part 0), counts, offsets (part 0), entries
-// with their carried histories.
+// The list rebuild in three phases (parts(): a barrier after each): (1) part 0 reorders the slots
+// along the curve when due (sort_slots(), which carries the histories in contact) and sorts the
+// particles into the cells; (2) each part carries its own slots' histories in contact from the old
+// list (unless reordered: the old list is read only in this phase) and finds its slots' partners,
+// into its own arrays (part_list_); (3) each part writes its entries from its offset (the entries
+// of the parts before it) on, sorted by partner, with their carried histories. When the list's
+// arrays must grow (or shrink after a reorder), part 0 resizes them between (2) and (3), with one
+// more barrier.
 void System::build_list(int tid, int T, bool solo) {
+  // The list's capacity, read before part 0 may resize it (every thread takes the same barriers).
+  const std::size_t cap = nbr_.size();
   parts(tid, T, solo, [&](int part) {
     if (part != 0) return;
-    const bool sort = sort_step_ < 0 || steps_ - sort_step_ >= kSortEvery;
-    if (sort) {
-      sort_slots();
-    } else {
-      // Carry the nonzero histories by slot (no reorder: owners stay): counted, then copied.
-      const int used = start_.empty() ? 0 : start_[n_];
-      std::size_t total = 0;
-      for (int k = 0; k < used; ++k) {
-        const double* h = &shear_[3 * static_cast<std::size_t>(k)];
-        total += h[0] != 0 || h[1] != 0 || h[2] != 0;
-      }
-      size_carry(total, false);
-      carry_start_[0] = 0;
-      std::size_t m = 0;
-      for (int a = 0; a < n_; ++a) {
-        for (int k = used > 0 ? start_[a] : 0; k < (used > 0 ? start_[a + 1] : 0); ++k) {
-          const double* h = &shear_[3 * static_cast<std::size_t>(k)];
-          if (h[0] == 0 && h[1] == 0 && h[2] == 0) continue;
-          carry_j_[m] = nbr_[k];
-          carry_xi_[3 * m] = h[0];
-          carry_xi_[3 * m + 1] = h[1];
-          carry_xi_[3 * m + 2] = h[2];
-          ++m;
-        }
-        carry_start_[a + 1] = static_cast<int>(m);
-      }
-    }
+    if (sort_step_ < 0 || steps_ - sort_step_ >= kSortEvery) sort_slots();
     build_cells();
   });
+  // Read after phase 1 (which sets sort_step_) by every thread alike.
+  const bool sort = sort_step_ == steps_;
   const double p = cfg_.walls.pitch_m, halfp = 0.5 * p;
   const double skin = cfg_.skin_m;
   const double* __restrict pos = pos_.data();
@@ -439,62 +485,100 @@ void System::build_list(int tid, int T, bool solo) {
     }
   };
   parts(tid, T, solo, [&](int part) {
-    for (int i = range_[part]; i < range_[part + 1]; ++i) {
-      int k = 0;
-      visit(i, [&](int) { ++k; });
-      start_[i + 1] = k;  // the count; offsets below
+    PartList& pl = part_list_[static_cast<std::size_t>(part)];
+    const int i0 = range_[part], i1 = range_[part + 1];
+    if (!sort) {
+      // The nonzero histories by owner (no reorder: owners stay).
+      std::size_t m = 0;
+      for (int a = i0; a < i1; ++a) {
+        for (int k = start_[a]; k < start_[a + 1]; ++k) {
+          const double* h = &shear_[3 * static_cast<std::size_t>(k)];
+          if (h[0] == 0 && h[1] == 0 && h[2] == 0) continue;
+          if (m == pl.carry_j.size()) {
+            grow(pl.carry_j);
+            pl.carry_xi.reserve(3 * pl.carry_j.size());
+            pl.carry_xi.resize(3 * pl.carry_j.size());
+          }
+          pl.carry_j[m] = nbr_[k];
+          for (int c = 0; c < 3; ++c) pl.carry_xi[3 * m + c] = h[c];
+          ++m;
+        }
+        carry_end_[a] = static_cast<int>(m);
+      }
+    }
+    std::size_t m = 0;
+    int* nb = pl.nbr.data();
+    for (int i = i0; i < i1; ++i) {
+      visit(i, [&](int j) {
+        if (m == pl.nbr.size()) {
+          grow(pl.nbr);
+          nb = pl.nbr.data();
+        }
+        nb[m++] = j;
+      });
+      list_end_[i] = static_cast<int>(m);
+    }
+    pl.entries = static_cast<int>(m);
+    // After a reorder (past the fill's peak) the partners' array is trimmed when a quarter above.
+    if (sort && pl.nbr.size() > m + m / 4 + 64) {
+      std::vector<int> t(m + m / 8 + 64);
+      std::copy(pl.nbr.begin(), pl.nbr.begin() + static_cast<std::ptrdiff_t>(m), t.begin());
+      pl.nbr.swap(t);
     }
   });
-  parts(tid, T, solo, [&](int part) {
-    if (part != 0) return;
-    start_[0] = 0;
-    for (int i = 0; i < n_; ++i) start_[i + 1] += start_[i];
-    // Capacity: an eighth above the entries (grown when they outgrow it; trimmed at a reorder
-    // when it is a quarter above, after the fill's peak). The old contents are not needed.
-    const std::size_t total = static_cast<std::size_t>(start_[n_]);
-    const bool trim = sort_step_ == steps_;
-    if (nbr_.size() < total || (trim && nbr_.size() > total + total / 4 + 64)) {
-      const std::size_t cap = total + total / 8 + 64;
-      std::vector<int>(cap).swap(nbr_);
-      std::vector<double>(3 * cap).swap(shear_);
-    }
-  });
-  parts(tid, T, solo, [&](int part) { emit_list(part, visit); });
+  // Capacity: an eighth above the entries (grown when they outgrow it; trimmed at a reorder when
+  // it is a quarter above). Every thread reaches the same decision from the same counts.
+  std::size_t total = 0;
+  for (int t = 0; t < T; ++t) total += static_cast<std::size_t>(part_list_[t].entries);
+  if (cap < total || (sort && cap > total + total / 4 + 64)) {
+    parts(tid, T, solo, [&](int part) {
+      if (part != 0) return;
+      fit(nbr_, total, sort);
+      fit_beside(nbr_, shear_, 3);
+    });
+  }
+  parts(tid, T, solo, [&](int part) { emit_list(part); });
   if (tid == 0) {
     build_scale_ = scale_;
     ++rebuilds_;
   }
 }
 
-// The list entries of part's slots, sorted by partner, with their carried histories.
-template <class Visit>
-void System::emit_list(int part, const Visit& visit) {
+// The list entries of part's slots from their offset on, sorted by partner, with their carried
+// histories.
+void System::emit_list(int part) {
+  const PartList& pl = part_list_[static_cast<std::size_t>(part)];
+  int base = 0;
+  for (int t = 0; t < part; ++t) base += part_list_[static_cast<std::size_t>(t)].entries;
   int* __restrict nbr = nbr_.data();
   double* __restrict shear = shear_.data();
-  for (int i = range_[part]; i < range_[part + 1]; ++i) {
-    int k = start_[i];
-    visit(i, [&](int j) { nbr[k++] = j; });
+  const int i0 = range_[part], i1 = range_[part + 1];
+  if (part == 0) start_[0] = 0;
+  int from = 0, carried = 0;  // the part's arrays at slot i
+  for (int i = i0; i < i1; ++i) {
+    const int s0 = base + from, s1 = base + list_end_[i];
+    start_[i + 1] = s1;
+    std::copy(pl.nbr.data() + from, pl.nbr.data() + list_end_[i], nbr + s0);
+    from = list_end_[i];
     // Sort by partner (insertion sort: lists are short).
-    for (int a = start_[i] + 1; a < start_[i + 1]; ++a) {
+    for (int a = s0 + 1; a < s1; ++a) {
       const int v = nbr[a];
       int b = a - 1;
-      while (b >= start_[i] && nbr[b] > v) {
+      while (b >= s0 && nbr[b] > v) {
         nbr[b + 1] = nbr[b];
         --b;
       }
       nbr[b + 1] = v;
     }
-    for (int a = start_[i]; a < start_[i + 1]; ++a) {
-      double* h = &shear[3 * static_cast<std::size_t>(a)];
-      h[0] = h[1] = h[2] = 0.0;
-    }
+    std::fill(shear + 3 * static_cast<std::size_t>(s0), shear + 3 * static_cast<std::size_t>(s1),
+              0.0);
     // Carried histories of i (a pair in contact is always within reach, so always in the list).
-    for (int q = carry_start_[i]; q < carry_start_[i + 1]; ++q) {
-      const int j = carry_j_[q];
-      const int* at = std::lower_bound(nbr + start_[i], nbr + start_[i + 1], j);
-      if (at == nbr + start_[i + 1] || *at != j) continue;
+    for (; carried < carry_end_[i]; ++carried) {
+      const int j = pl.carry_j[static_cast<std::size_t>(carried)];
+      const int* at = std::lower_bound(nbr + s0, nbr + s1, j);
+      if (at == nbr + s1 || *at != j) continue;
       double* h = &shear[3 * static_cast<std::size_t>(at - nbr)];
-      const double* x = &carry_xi_[3 * static_cast<std::size_t>(q)];
+      const double* x = &pl.carry_xi[3 * static_cast<std::size_t>(carried)];
       h[0] = x[0];
       h[1] = x[1];
       h[2] = x[2];
@@ -540,6 +624,7 @@ void System::step(bool record) {
   // (TeamChooser) unless set_team_mode() fixed it.
   const bool solo = !team_.get() || mode_ == TeamMode::solo ||
                     (mode_ == TeamMode::adaptive && chooser_.solo_next());
+  const long long rebuilds = rebuilds_;
   const auto t0 = std::chrono::steady_clock::now();
   if (solo) {
     work(0, threads_, true, false, record, true);
@@ -548,7 +633,9 @@ void System::step(bool record) {
     team_.get()->run(f);
   }
   if (team_.get() && mode_ == TeamMode::adaptive)
-    chooser_.done(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    chooser_.done(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  rebuilds_ == rebuilds);
+  if (rebuilds_ != rebuilds) balance();
   diag_.max_overlap_ratio = 0;
   diag_.escaped = 0;
   for (int t = 0; t < threads_; ++t) {
@@ -568,17 +655,20 @@ void System::set_threads(int threads) {
   cfg_.threads = threads_;
   chooser_ = TeamChooser();
   alloc_thread_arrays();
+  if (prepared_) balance();
   ensure_team();
 }
 
 std::size_t System::memory_bytes() const {
   std::size_t b = 0;
-  for (const auto* v :
-       {&pos_, &vel_, &omg_, &force_, &base_radius_, &mass_, &wall_shear_, &shear_, &carry_xi_})
+  for (const auto* v : {&pos_, &vel_, &omg_, &force_, &base_radius_, &mass_, &wall_shear_, &shear_})
     b += v->capacity() * sizeof(double);
   for (const auto* v : {&cell_start_, &cell_fill_, &cell_items_, &particle_cell_, &start_, &nbr_,
-                        &carry_start_, &carry_j_, &id_, &slot_, &range_})
+                        &list_end_, &carry_end_, &id_, &slot_, &range_})
     b += v->capacity() * sizeof(int);
+  for (const auto& p : part_list_)
+    b += (p.nbr.capacity() + p.carry_j.capacity()) * sizeof(int) +
+         p.carry_xi.capacity() * sizeof(double);
   b += build_pos_.capacity() * sizeof(float);
   b += batch_.capacity() * sizeof(PairBatch);
   b += sort_key_.capacity() * sizeof(std::uint64_t) +
@@ -684,7 +774,9 @@ void System::restore(ByteReader& in) {
   shear_.assign(3 * cap, 0.0);
   std::copy(nb.begin(), nb.end(), nbr_.begin());
   std::copy(sh.begin(), sh.end(), shear_.begin());
-  // Cell contents only matter for the next rebuild, which recomputes them.
+  // Cell contents only matter for the next rebuild, which recomputes them. The split follows the
+  // list, as after the rebuild that made it.
+  balance();
 }
 
 }  // namespace screwflow::dem

@@ -15,14 +15,16 @@
 // nonzero histories (pairs in contact) are carried over by pair, negated when a reorder swaps the
 // pair's owner (the history of j relative to i is minus that of i relative to j, exactly).
 //
-// Threads: the slots are split into one fixed contiguous range per thread, a part. A part is
+// Threads: the slots are split into one contiguous range per thread, a part, of about equal work
+// (slots and list entries; set at each list build from the list alone). A part is
 // integrated, its lists' pair forces computed into its own buffer (part 0 into the force array;
 // the partner may be in any later range), and after a barrier the buffers of its range summed in
 // part order, walls and gravity added. The same thread count therefore gives bit-identical
 // results, whichever thread computes a part. A step runs its parts either on a team of threads-1
 // workers made by the System (std::thread), one dispatch per step with two barriers and the
-// closing one (four more on a rebuild, one per phase of the list build), or all on the calling thread, part after part, when
-// timing shows the team to be slower (another process busy on a core: TeamChooser). Waiting
+// closing one (three more on a rebuild, one per phase of the list build), or all on the calling
+// thread, part after part, when timing shows the team to be slower (another process busy on a
+// core: TeamChooser). Waiting
 // threads spin for some tens of microseconds and then sleep (a condition variable), so that a
 // step never burns a core another process needs.
 //
@@ -171,11 +173,10 @@ class System {
   void parts(int tid, int T, bool solo, F&& part);
   void kick_drift_part(int part, bool kick_drift);
   void sort_slots();
-  void size_carry(std::size_t m, bool trim);
+  void balance();
   void build_cells();
   void build_list(int tid, int T, bool solo);
-  template <class Visit>
-  void emit_list(int part, const Visit& visit);
+  void emit_list(int part);
   void pair_forces(int tid, bool record);
   template <bool Record, bool Friction>
   void pair_forces_impl(int tid);
@@ -225,16 +226,38 @@ class System {
   // Neighbour list (CSR over slots) with its tangential histories.
   std::vector<int> start_, nbr_;
   std::vector<double> shear_;
-  // Carried histories during a rebuild (CSR over slots: partner, history).
-  std::vector<int> carry_start_, carry_j_;
-  std::vector<double> carry_xi_;
+  // A rebuild's per-part data: the new entries' partners (list_end_: each slot's end in them) and
+  // the carried nonzero histories (carry_end_: each slot's end in them), both counted from the
+  // part's first slot; the part's entry count.
+  struct alignas(64) PartList {
+    std::vector<int> nbr, carry_j;
+    std::vector<double> carry_xi;
+    int entries = 0;
+  };
+  std::vector<PartList> part_list_;
+  std::vector<int> list_end_, carry_end_;
   double build_scale_ = 1.0;
 
-  // Threads: slot range of each thread, buffers (thread t > 0: 6 per slot from its first slot).
+  // One value per thread, each on its own cache line (no false sharing between the threads).
+  template <class V>
+  class PerThread {
+   public:
+    void assign(int n, V x) { v_.assign(static_cast<std::size_t>(n), Slot{x}); }
+    V& operator[](int t) { return v_[static_cast<std::size_t>(t)].x; }
+    const V& operator[](int t) const { return v_[static_cast<std::size_t>(t)].x; }
+
+   private:
+    struct alignas(64) Slot {
+      V x;
+    };
+    std::vector<Slot> v_;
+  };
+  // Threads: slot range of each thread (balanced by work at each list build: balance()), buffers
+  // (thread t > 0: 6 per slot from its first slot).
   std::vector<int> range_;  // T + 1 boundaries
   std::vector<std::vector<double>> thread_buf_;
-  std::vector<double> thread_max_, thread_disp_;
-  std::vector<long long> thread_escaped_;
+  PerThread<double> thread_max_, thread_disp_;
+  PerThread<long long> thread_escaped_;
   // Each thread's batch of touching pairs for the contact kernel.
   std::vector<PairBatch> batch_;
   std::vector<std::vector<WallRecord>> thread_wall_rec_;

@@ -124,7 +124,8 @@ TEST_CASE("A step's parts give the same bits on the team, on one thread and as c
   CHECK(team.rebuilds() > 3);
   CHECK(identical(team, solo));
   CHECK(identical(team, adaptive));
-  // The adaptive system probed both ways and decided at least once (every kCycle steps).
+  // The adaptive system probed both ways and decided at least once (a probe is at most kBlocks
+  // kMaxBlock steps).
   CHECK(adaptive.team_chooser().decisions() >= 1);
   // Switching the mode mid-run continues the same trajectory.
   solo.set_team_mode(TeamMode::team);
@@ -133,37 +134,79 @@ TEST_CASE("A step's parts give the same bits on the team, on one thread and as c
   CHECK(identical(team, solo));
 }
 
-TEST_CASE("The team chooser runs the way with the lower median probe time", "[dem][threads]") {
-  constexpr int B = TeamChooser::kBlock;
-  // Feeds one probe cycle: solo steps take t_solo, team steps t_team; the first step of each
-  // block (a waking worker) 100 times slower, which is not counted, and one counted step each way
-  // (a list rebuild) 10 times slower, which the median ignores.
-  auto decide = [](double t_solo, double t_team) {
-    TeamChooser c;
-    int counted[2] = {0, 0};
-    for (int q = 0; q < TeamChooser::kProbeSteps; ++q) {
+TEST_CASE("The team chooser runs the way with the lower time per step, with hysteresis",
+          "[dem][threads]") {
+  using C = TeamChooser;
+  // Runs c through one probe and the run after it: one-thread steps take t_solo, team steps
+  // t_team (s); the first step of each block (a waking worker) 100 times slower, and every fifth
+  // step a list rebuild 10 times slower, neither counted. Returns the choice.
+  auto cycle = [](C& c, double t_solo, double t_team) {
+    const long long decided = c.decisions();
+    int block = 0, in_block = 0, q = 0;
+    bool last = c.solo_next();
+    REQUIRE(last);  // a probe starts with one thread
+    double probe_time = 0;
+    for (; c.decisions() == decided; ++q) {
+      REQUIRE(q < C::kBlocks * C::kMaxBlock);
       const bool solo = c.solo_next();
-      REQUIRE(solo == ((q / B) % 2 == 0));  // blocks alternate, one thread first
+      if (solo != last) {
+        ++block;
+        in_block = 0;
+        last = solo;
+      }
+      REQUIRE(solo == (block % 2 == 0));  // blocks alternate, one thread first
       const double t = solo ? t_solo : t_team;
-      const bool first = q % B == 0;
-      const bool slow = !first && counted[solo ? 1 : 0]++ == 1;
-      c.done(first ? 100 * t : slow ? 10 * t : t);
+      const bool rebuild = q % 5 == 4;
+      const double dt = in_block == 0 ? 100 * t : rebuild ? 10 * t : t;
+      probe_time += dt;
+      c.done(dt, !rebuild);
+      ++in_block;
     }
-    REQUIRE(c.decisions() == 1);
+    CHECK(block == C::kBlocks - 1);
     const bool solo = c.solo_next();
-    // The choice holds for the rest of the cycle, then the probes start again.
-    for (int q = TeamChooser::kProbeSteps; q < TeamChooser::kCycle; ++q) {
+    // The choice holds for kRunFactor times the probe's time, at least kMinRun steps.
+    const double t = solo ? t_solo : t_team;
+    const long long run = std::max<long long>(
+        C::kMinRun, static_cast<long long>(std::ceil(C::kRunFactor * probe_time / t - 1e-9)));
+    long long k = 0;
+    for (; !c.probing(); ++k) {
+      REQUIRE(k <= run);  // run, or one more for the rounding of the summed times
       REQUIRE(c.solo_next() == solo);
-      c.done(1.0);
+      c.done(t);
     }
-    CHECK(c.solo_next());  // the next cycle's first probe
+    CHECK(k >= run);
+    CHECK(c.solo_next());  // the next probe's first block
     return solo;
   };
-  CHECK(!decide(1.0, 0.55));  // an idle machine: the team is faster
-  CHECK(decide(1.0, 3.5));    // a busy neighbour: one thread is faster
-  CHECK(!decide(1.0, 1.0));   // a tie goes to the team
-  CHECK(!decide(1.0, 1.1));   // and so does a team slower by less than the margin
-  CHECK(decide(1.0, 1.0 / TeamChooser::kMargin + 0.05));
+  const double t = 1e-3;  // a step of some 3000 particles
+  {
+    C c;
+    CHECK(!cycle(c, t, 0.55 * t));  // an idle machine: the team is faster
+    CHECK(cycle(c, t, 3.5 * t));    // a busy neighbour: one thread is faster
+    // Hysteresis: one thread stays until the team is faster by the margin kToTeam.
+    CHECK(cycle(c, t, 0.99 * t));
+    CHECK(cycle(c, t, 1.0 * t));
+    CHECK(!cycle(c, t, 0.9 * t));
+    // And the team until one thread is faster by kToSolo.
+    CHECK(!cycle(c, t, 1.1 * t));
+    CHECK(!cycle(c, t, 1.0 * t));
+    CHECK(cycle(c, t, 1.0 / C::kToSolo * t + 0.05 * t));
+    CHECK(c.decisions() == 8);
+    CHECK(c.solo_decisions() == 4);
+  }
+  {
+    // Steps of a small system (far below kBlockSeconds): kMaxBlock steps a block.
+    C c;
+    CHECK(!cycle(c, 1e-5, 0.6e-5));
+    CHECK(c.team_step_seconds() == Approx(0.6e-5));
+    CHECK(c.solo_step_seconds() == Approx(1e-5));
+  }
+  {
+    // Long steps (some 30 000 particles): kBlock counted steps a block.
+    C c;
+    CHECK(!cycle(c, 10e-3, 6e-3));
+    CHECK(cycle(c, 10e-3, 20e-3));
+  }
 }
 
 TEST_CASE("Several threads follow the one-thread trajectory to round-off", "[dem][threads]") {
