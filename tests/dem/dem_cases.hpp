@@ -1,12 +1,26 @@
 #pragma once
 // A small DEM conveyor case shared by the DEM and LIGGGHTS tests: d_p = 1 mm, flight 1 d_p,
-// clearance 0.1 d_p, fill 0.56, k_n = 1e4 m g / d_p; the rest as given.
+// clearance 0.1 d_p, fill 0.56, k_n = 1e4 m g / d_p; the rest as given. And the screw of the
+// measurement and stress-map tests, whose hand-computed values use its numbers.
 
 #include <string>
 
 #include <fmt/format.h>
 
+#include "screwflow/core/geometry.hpp"
+
 namespace screwflow::testing {
+
+// r_b = 8 mm, r_s = 2.75 mm, p = 16 mm, flight thickness 1 mm, clearance 0.1 mm.
+inline Geometry small_screw_geometry() {
+  Geometry g;
+  g.barrel_radius_m = 0.008;
+  g.shaft_radius_m = 0.00275;
+  g.pitch_m = 0.016;
+  g.flight_thickness_m = 0.001;
+  g.clearance_m = 0.0001;
+  return g;
+}
 
 struct SmallConveyor {
   std::string name = "dem-test";

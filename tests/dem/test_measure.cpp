@@ -17,20 +17,8 @@
 using namespace screwflow;
 using namespace screwflow::dem;
 
-namespace {
-Geometry test_geometry() {
-  Geometry g;
-  g.barrel_radius_m = 0.008;
-  g.shaft_radius_m = 0.00275;
-  g.pitch_m = 0.016;
-  g.flight_thickness_m = 0.001;
-  g.clearance_m = 0.0001;
-  return g;
-}
-}  // namespace
-
 TEST_CASE("Height above the flight follows z + h (theta - Theta) mod p", "[dem][measure]") {
-  const Geometry g = test_geometry();
+  const Geometry g = testing::small_screw_geometry();
   const double h = g.lead_m();
   // On the x axis at z = 0 the flight passes through at Theta = 0.
   CHECK(height_above_flight_m(g, 0.0, 0.005, 0.0, 0.0) == Approx(0.0).margin(1e-15));
@@ -45,7 +33,7 @@ TEST_CASE("Height above the flight follows z + h (theta - Theta) mod p", "[dem][
 }
 
 TEST_CASE("Uniform wall tractions give the hand-computed moments", "[dem][measure]") {
-  const Geometry g = test_geometry();
+  const Geometry g = testing::small_screw_geometry();
   MeasureOptions o;
   o.radial_bins = 5;
   o.axial_wall_bins = 8;
@@ -89,7 +77,7 @@ TEST_CASE("Uniform wall tractions give the hand-computed moments", "[dem][measur
 }
 
 TEST_CASE("Shear along the slip over normal force is the mobilised friction", "[dem][measure]") {
-  const Geometry g = test_geometry();
+  const Geometry g = testing::small_screw_geometry();
   MeasureOptions o;
   o.speed_rad_s = 20;
   Measurement m(g, o);
@@ -108,7 +96,7 @@ TEST_CASE("Shear along the slip over normal force is the mobilised friction", "[
 }
 
 TEST_CASE("Particle velocities give V_a, phi_b and the kinetic pressure", "[dem][measure]") {
-  const Geometry g = test_geometry();
+  const Geometry g = testing::small_screw_geometry();
   MeasureOptions o;
   o.radial_bins = 4;
   o.blocks = 2;
@@ -148,7 +136,7 @@ TEST_CASE("Particle velocities give V_a, phi_b and the kinetic pressure", "[dem]
 }
 
 TEST_CASE("Result files round-trip through the readers", "[dem][io]") {
-  const Geometry g = test_geometry();
+  const Geometry g = testing::small_screw_geometry();
   MeasureOptions o;
   o.speed_rad_s = 20;
   Measurement m(g, o);
@@ -185,7 +173,7 @@ TEST_CASE("Result files round-trip through the readers", "[dem][io]") {
 
 TEST_CASE("A particle in the channel lands in its (r, zeta) bin with the exact bin volume",
           "[dem][measure][fields]") {
-  const Geometry g = test_geometry();
+  const Geometry g = testing::small_screw_geometry();
   MeasureOptions o;
   o.radial_bins = 4;
   o.channel_bins = 5;

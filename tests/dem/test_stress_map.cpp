@@ -12,22 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "dem/dem_cases.hpp"
 #include "screwflow/dem/measure.hpp"
 
 using namespace screwflow;
 using namespace screwflow::dem;
-
-namespace {
-Geometry ring_geometry() {
-  Geometry g;
-  g.barrel_radius_m = 0.008;
-  g.shaft_radius_m = 0.00275;
-  g.pitch_m = 0.016;
-  g.flight_thickness_m = 0.001;
-  g.clearance_m = 0.0001;
-  return g;
-}
-}  // namespace
 
 // N particles on the helix r = R, z = c - h theta (one turn; h = p / (2 pi)), at theta_k = k D,
 // D = 2 pi / N: every particle has the same zeta = p - c and radius, so all sit in one map bin.
@@ -41,7 +30,7 @@ Geometry ring_geometry() {
 // the bin's mean (U e_theta): a rigid rotation in the local basis carries no fluctuation).
 TEST_CASE("A helical ring in chain compression has the closed-form stress tensor",
           "[dem][measure][stress]") {
-  const Geometry g = ring_geometry();
+  const Geometry g = testing::small_screw_geometry();
   MeasureOptions o;
   o.radial_bins = 4;
   o.channel_bins = 5;
@@ -121,7 +110,7 @@ TEST_CASE("A helical ring in chain compression has the closed-form stress tensor
 // S_tz = -q sin theta.
 TEST_CASE("A producer's Cartesian per-particle virial is rotated into the local basis",
           "[dem][measure][stress]") {
-  const Geometry g = ring_geometry();
+  const Geometry g = testing::small_screw_geometry();
   MeasureOptions o;
   o.radial_bins = 1;
   o.channel_bins = 1;
