@@ -13,9 +13,13 @@
 // With more than one thread a step runs on the team or on one thread as timing says (TeamMode::
 // adaptive, the default); "solo %" is the share of probe cycles that chose one thread. A thread
 // count followed by t forces the team (TeamMode::team), for comparison on a loaded machine.
+// The thread list "a" alternates instead, for a comparison under a load that changes from second
+// to second: 2 threads run as one thread (TeamMode::solo: both parts on the calling thread, the
+// work of one thread), on the team and adaptive in turn, 10 rounds of timed / 10 steps each way;
+// each way's rate is its steps over its own time, and the ratios are taken against the solo way.
 //   usage: bench_dem [timed_steps (0: ~6e6 / N, at least 100) [skin / d_p (0.25) [sizes (3: 3k,
 //   30k, 200k; 4 adds 1M) [first size (0) [thread counts timed (12: 1 then 2; 1: one only; 12t2:
-//   1, 2 forced on the team, 2 adaptive)]]]]]
+//   1, 2 forced on the team, 2 adaptive; a: alternating, see above)]]]]]
 
 #include <sys/resource.h>
 
@@ -132,6 +136,39 @@ int main(int argc, char** argv) {
     s.set_rotating(true);
     for (int q = 0; q < warm; ++q) s.step(q == warm - 1);
     const int timed = timed_arg > 0 ? timed_arg : std::max(100, static_cast<int>(6e6 / s.size()));
+    if (thread_list == "a") {
+      s.set_threads(2);
+      const TeamMode modes[3] = {TeamMode::solo, TeamMode::team, TeamMode::adaptive};
+      const char* names[3] = {"2s", "2t", "2"};
+      double sec[3] = {0, 0, 0}, cpu[3] = {0, 0, 0};
+      const int chunk = std::max(10, timed / 10);
+      for (int round = 0; round < 10; ++round) {
+        for (int m = 0; m < 3; ++m) {
+          s.set_team_mode(modes[m]);
+          const auto t0 = std::chrono::steady_clock::now();
+          const double c0 = cpu_seconds();
+          for (int q = 0; q < chunk; ++q) s.step(false);
+          sec[m] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          cpu[m] += cpu_seconds() - c0;
+        }
+      }
+      const double work = 10.0 * chunk * s.size();
+      for (int m = 0; m < 3; ++m) {
+        const TeamChooser& ch = s.team_chooser();
+        const std::string solo = m < 2 || ch.decisions() == 0
+                                     ? "-"
+                                     : std::to_string(100 * ch.solo_decisions() / ch.decisions());
+        std::printf(
+            "%-13s %-9d %-3s %-11.4g %-11.4g %-11.4g %-6.3g %-9.3g %-8s %-10.0f %-8.1f %-7s "
+            "%016llx\n",
+            g.label, s.size(), names[m], work / sec[m], work / sec[m] / 2, work / cpu[m],
+            sec[0] / sec[m], static_cast<double>(s.list_entries()) / s.size(), "-",
+            static_cast<double>(s.memory_bytes()) / s.size(), peak_rss_kb() / 1024.0, solo.c_str(),
+            state_hash(s));
+      }
+      std::fflush(stdout);
+      continue;
+    }
     double rate1 = 0;
     for (std::size_t at = 0; at < thread_list.size(); ++at) {
       const int threads = thread_list[at] - '0';

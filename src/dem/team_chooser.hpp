@@ -11,10 +11,10 @@
 // neighbour list). Then the chosen way runs for kRunFactor times the probe's wall time (at least
 // kMinRun steps), and the next probe starts.
 //
-// The choice has hysteresis: the team gives way to one thread only when one thread's time per
-// step is below kToSolo times the team's, and one thread to the team when the team's is below
-// kToTeam times one thread's, so that equal ways do not flip on noise, and the costlier mistake
-// (one thread on an idle machine: up to half the speed) needs the clearer evidence.
+// The choice has hysteresis: the team gives way to one thread when one thread's time per step is
+// below kToSolo times the team's (the team at most some 5 % slower than one thread), and one
+// thread to the team when the team's is below kToTeam times one thread's, so that ways about equal
+// do not flip on noise (on an idle machine the team takes 0.55 - 0.85 times one thread's time).
 
 namespace screwflow::dem {
 
@@ -24,7 +24,7 @@ class TeamChooser {
   // kMaxBlock steps; kBlocks blocks, one thread first.
   static constexpr int kBlock = 3, kMaxBlock = 16, kBlocks = 8, kMinRun = 256;
   static constexpr double kBlockSeconds = 4e-3, kRunFactor = 12;
-  static constexpr double kToSolo = 0.85, kToTeam = 0.95;
+  static constexpr double kToSolo = 0.95, kToTeam = 0.9;
   static_assert(kBlocks % 2 == 0, "the blocks alternate: as many of each kind");
 
   // The next step on one thread (true) or on the team.

@@ -184,13 +184,13 @@ TEST_CASE("The team chooser runs the way with the lower time per step, with hyst
     CHECK(!cycle(c, t, 0.55 * t));  // an idle machine: the team is faster
     CHECK(cycle(c, t, 3.5 * t));    // a busy neighbour: one thread is faster
     // Hysteresis: one thread stays until the team is faster by the margin kToTeam.
-    CHECK(cycle(c, t, 0.99 * t));
+    CHECK(cycle(c, t, (C::kToTeam + 0.03) * t));
     CHECK(cycle(c, t, 1.0 * t));
-    CHECK(!cycle(c, t, 0.9 * t));
+    CHECK(!cycle(c, t, (C::kToTeam - 0.03) * t));
     // And the team until one thread is faster by kToSolo.
-    CHECK(!cycle(c, t, 1.1 * t));
+    CHECK(!cycle(c, t, (1.0 / C::kToSolo - 0.02) * t));
     CHECK(!cycle(c, t, 1.0 * t));
-    CHECK(cycle(c, t, 1.0 / C::kToSolo * t + 0.05 * t));
+    CHECK(cycle(c, t, (1.0 / C::kToSolo + 0.02) * t));
     CHECK(c.decisions() == 8);
     CHECK(c.solo_decisions() == 4);
   }
