@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -26,6 +27,29 @@ inline float float_below(double v) {
   float f = static_cast<float>(v);
   if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
   return f;
+}
+
+// The part's wall margins moved to its new slot range [i0, i1): those of slots in both ranges kept,
+// the others zero (no margin). Grows the array (an eighth above) only beyond its capacity.
+void move_wall_margins(PairBatch& pb, int i0, int i1) {
+  std::vector<WallMargin>& v = pb.wall;
+  const int a0 = pb.wall_first < 0 ? i0 : pb.wall_first;
+  const int a1 = pb.wall_first < 0 ? i0 : a0 + static_cast<int>(v.size());
+  const auto n = static_cast<std::size_t>(i1 - i0);
+  if (n > v.capacity()) v.reserve(n + n / 8);
+  v.resize(std::max(v.size(), n));
+  const int k0 = std::max(a0, i0), k1 = std::min(a1, i1);
+  if (k0 < k1)
+    std::memmove(v.data() + (k0 - i0), v.data() + (k0 - a0),
+                 static_cast<std::size_t>(k1 - k0) * sizeof(WallMargin));
+  else
+    std::fill(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n), WallMargin{});
+  if (k0 < k1) {
+    std::fill(v.begin(), v.begin() + (k0 - i0), WallMargin{});
+    std::fill(v.begin() + (k1 - i0), v.begin() + static_cast<std::ptrdiff_t>(n), WallMargin{});
+  }
+  v.resize(n);
+  pb.wall_first = i0;
 }
 
 // push_back with growth by a quarter (not doubling): the record lists are long and kept.
@@ -125,18 +149,7 @@ void System::pair_forces_impl(int tid) {
   };
   auto flush = [&](int m) {
     // Pass 2: the touching pairs' velocities gathered, then the contact law.
-    for (int q = 0; q < m; ++q) {
-      const std::size_t i3 = 3 * static_cast<std::size_t>(b.i[q]);
-      const std::size_t j3 = 3 * static_cast<std::size_t>(b.j[q]);
-      const double ri = rad[b.i[q]] * s, rj = b.rj[q];
-      b.ri[q] = ri;
-      b.dv0[q] = vel[i3] - vel[j3];
-      b.dv1[q] = vel[i3 + 1] - vel[j3 + 1];
-      b.dv2[q] = vel[i3 + 2] - vel[j3 + 2];
-      b.ws0[q] = ri * omg[i3] + rj * omg[j3];
-      b.ws1[q] = ri * omg[i3 + 1] + rj * omg[j3 + 1];
-      b.ws2[q] = ri * omg[i3 + 2] + rj * omg[j3 + 2];
-    }
+    pair_gather(b, m, vel, omg, rad, s);
     mr = std::max(mr, pair_kernel<Friction>(b, m, law, dt));
     // Pass 3: sums in entry order, histories back.
     for (int q = 0; q < m; ++q) {
@@ -203,8 +216,6 @@ void System::pair_forces_impl(int tid) {
       b.dx[m] = dx;
       b.dy[m] = dy;
       b.dz[m] = dz;
-      b.r2[m] = r2;
-      b.rj[m] = rj;
       b.h0[m] = h[0];
       b.h1[m] = h[1];
       b.h2[m] = h[2];
@@ -252,13 +263,11 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
   // bound (flight_distance_bound) too, and it moves by at most h |omega| dt a rotation step. So no
   // wall is within R of a centre x when |x - x_ref| + R + eps < cyl and |x - x_ref| + R + eps + h
   // |omega dt| n < flight, n the rotation steps since the margins were set; eps (1e-9 of the box)
-  // covers the rounding of these sums. The skipped tests would have found no contact, so the
-  // results are the same to the bit.
+  // covers the rounding of these sums and squares. The skipped tests would have found no contact,
+  // so the results are the same to the bit.
   PairBatch& pb = batch_[tid];
-  if (pb.wall_first != i0 || pb.wall.size() != static_cast<std::size_t>(i1 - i0)) {
-    pb.wall.assign(static_cast<std::size_t>(i1 - i0), WallMargin{});
-    pb.wall_first = i0;
-  }
+  if (pb.wall_first != i0 || pb.wall.size() != static_cast<std::size_t>(i1 - i0))
+    move_wall_margins(pb, i0, i1);
   const double eps = 1e-9 * std::max(w.barrel_radius_m, p);
   const double flight_speed = w.lead_m * std::fabs(cfg_.omega_rad_s * dt);  // m per rotation step
   const auto now = static_cast<std::uint32_t>(rotation_steps_);
@@ -282,10 +291,12 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
       double ez = x[2] - g.z;
       if (ez > halfp) ez -= p;
       if (ez < -halfp) ez += p;
-      const double reach = std::sqrt(ex * ex + ey * ey + ez * ez) + R + eps;
       const std::uint32_t du = now - g.stamp;  // modulo 2^32
       const double n = static_cast<double>(du <= 0x7fffffffu ? du : 0u - du);
-      if (reach < g.cyl && reach + flight_speed * n < g.flight) {
+      // |x - x_ref| < min(cyl, flight - h |omega dt| n) - R - eps, squared (no square root).
+      const double room =
+          std::min(static_cast<double>(g.cyl), g.flight - flight_speed * n) - (R + eps);
+      if (room > 0 && ex * ex + ey * ey + ez * ez < room * room) {
         hc[0] = hc[1] = hc[2] = 0.0;
         hf[0] = hf[1] = hf[2] = 0.0;
         if (kick) {

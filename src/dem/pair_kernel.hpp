@@ -33,9 +33,10 @@ SCREWFLOW_ALWAYS_INLINE double pair_kernel_generic(PairBatch& b, int m, const Co
 #pragma omp simd reduction(max : mr)
 #endif
   for (int q = 0; q < m; ++q) {
-    const double r = std::sqrt(b.r2[q]);
+    const double dx = b.dx[q], dy = b.dy[q], dz = b.dz[q];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv = 1.0 / r;
-    const double n0 = b.dx[q] * inv, n1 = b.dy[q] * inv, n2 = b.dz[q] * inv;
+    const double n0 = dx * inv, n1 = dy * inv, n2 = dz * inv;
     const double ri = b.ri[q], rj = b.rj[q];
     const double delta = (ri + rj) - r;
     const double ws0 = b.ws0[q], ws1 = b.ws1[q], ws2 = b.ws2[q];
@@ -70,6 +71,27 @@ SCREWFLOW_ALWAYS_INLINE double pair_kernel_generic(PairBatch& b, int m, const Co
   return mr;
 }
 
+// Pass 2's gather for pairs 0 .. m-1 of b (slots b.i, b.j): R = base radius * scale, v_i - v_j
+// and R_i w_i + R_j w_j, from the slot arrays (3 per slot).
+SCREWFLOW_ALWAYS_INLINE void pair_gather_generic(PairBatch& b, int m, const double* vel,
+                                                 const double* omg, const double* rad, double s) {
+#if defined(_OPENMP) && !defined(__clang__)
+#pragma omp simd
+#endif
+  for (int q = 0; q < m; ++q) {
+    const int i = b.i[q], j = b.j[q];
+    const double ri = rad[i] * s, rj = rad[j] * s;
+    b.ri[q] = ri;
+    b.rj[q] = rj;
+    b.dv0[q] = vel[3 * i] - vel[3 * j];
+    b.dv1[q] = vel[3 * i + 1] - vel[3 * j + 1];
+    b.dv2[q] = vel[3 * i + 2] - vel[3 * j + 2];
+    b.ws0[q] = ri * omg[3 * i] + rj * omg[3 * j];
+    b.ws1[q] = ri * omg[3 * i + 1] + rj * omg[3 * j + 1];
+    b.ws2[q] = ri * omg[3 * i + 2] + rj * omg[3 * j + 2];
+  }
+}
+
 // The same loop compiled for AVX2 (four pairs at a time) on x86-64, chosen at run time. AVX2
 // without FMA: every operation is the same IEEE operation on more lanes (no contraction, as FMA
 // is not enabled), so the results are those of pair_kernel_generic to the bit.
@@ -81,11 +103,25 @@ __attribute__((target("avx2"))) double pair_kernel_avx2(PairBatch& b, int m, con
   return pair_kernel_generic<Friction>(b, m, law, dt);
 }
 
+__attribute__((target("avx2"))) inline void pair_gather_avx2(PairBatch& b, int m, const double* vel,
+                                                             const double* omg, const double* rad,
+                                                             double s) {
+  pair_gather_generic(b, m, vel, omg, rad, s);
+}
+
 inline bool pair_kernel_has_avx2() {
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
 }
 #endif
+
+inline void pair_gather(PairBatch& b, int m, const double* vel, const double* omg,
+                        const double* rad, double s) {
+#ifdef SCREWFLOW_PAIR_KERNEL_AVX2
+  if (pair_kernel_has_avx2()) return pair_gather_avx2(b, m, vel, omg, rad, s);
+#endif
+  pair_gather_generic(b, m, vel, omg, rad, s);
+}
 
 template <bool Friction>
 double pair_kernel(PairBatch& b, int m, const ContactLaw& law, double dt) {

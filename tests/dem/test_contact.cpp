@@ -405,7 +405,6 @@ TEST_CASE("The batched pair kernel gives contact_force's forces and histories to
       b.dx[q] = d * e[0] / len;
       b.dy[q] = d * e[1] / len;
       b.dz[q] = d * e[2] / len;
-      b.r2[q] = b.dx[q] * b.dx[q] + b.dy[q] * b.dy[q] + b.dz[q] * b.dz[q];
       b.dv0[q] = 0.1 * u(rng);
       b.dv1[q] = 0.1 * u(rng);
       b.dv2[q] = 0.1 * u(rng);
@@ -449,7 +448,7 @@ TEST_CASE("The batched pair kernel gives contact_force's forces and histories to
     double mr_ref = 0;
     int sliding = 0;
     for (int q = 0; q < m; ++q) {
-      const double r = std::sqrt(in.r2[q]);
+      const double r = std::sqrt(in.dx[q] * in.dx[q] + in.dy[q] * in.dy[q] + in.dz[q] * in.dz[q]);
       const double inv = 1.0 / r;
       const double n[3] = {in.dx[q] * inv, in.dy[q] * inv, in.dz[q] * inv};
       const double delta = (in.ri[q] + in.rj[q]) - r;
