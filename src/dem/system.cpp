@@ -208,7 +208,8 @@ void System::alloc_thread_arrays() {
   thread_buf_.assign(T, {});
   for (int t = 1; t < T; ++t)
     thread_buf_[t].assign(6 * static_cast<std::size_t>(n_ - range_[t]), 0.0);
-  part_list_.assign(static_cast<std::size_t>(T), PartList{});
+  // New arrays (assign would keep the old ones' capacity).
+  std::vector<PartList>(static_cast<std::size_t>(T)).swap(part_list_);
   thread_max_.assign(T, 0.0);
   thread_disp_.assign(T, 0.0);
   thread_escaped_.assign(T, 0);
