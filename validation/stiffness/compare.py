@@ -108,7 +108,7 @@ def main():
           "particle and screw friction 0.5, no gravity) at p/d = 1, 3, 5 with the normal stiffness raised from the "
           "campaign's 1e4 m g / d_p to 1e5 and 1e6; k_t = 2/7 k_n, the paper's restitution 0.4855 (gamma_n grows "
           "as sqrt(k_n)), dt = t_c / 10, 1 start-up and 2 averaged turns as in the campaign. 1e4: the campaign "
-          "(seeds 1 and 2); 1e5: seeds 1 and 2; 1e6: seed 1 only.")
+          "(seeds 1 and 2); 1e5: seeds 1 and 2; 1e6: seeds 1 and 2 at p/d 1, seed 1 at p/d 3 and 5.")
     print()
     print("| k_n (m g/d_p) | p/d | replicas V_a/(ω r_b) | DEM mean ± se | DEM φ_b ° | rigid plug at DEM φ_b "
           "(DEM/plug) | DEM mobilised μ barrel/shaft/leading/trailing | rigid plug (default) | sheared | "
@@ -139,6 +139,16 @@ def main():
         m0, e0 = base[pd][0], base[pd][1]
         print(f"- p/d = {pd}, k_n = {k}: DEM {100 * (mean - m0) / m0:+.1f} % "
               f"± {100 * math.hypot(err, e0) / m0:.1f} %")
+    print()
+    print("The DEM's mean pressure (summary.json mean_pressure_pa, over the replicas) and the stiffness number "
+          "kappa = k_n / (P d_p) it gives, with k_n = 128.4 N/m x (k_n / 1e4 m g / d_p) and d_p = 1 mm:")
+    print()
+    print("| k_n (m g/d_p) | p/d | mean pressure P (Pa) | kappa = k_n / (P d_p) |")
+    print("|---|---|---|---|")
+    for k, pd, reps, _, _, _ in rows:
+        pressure = sum(s["mean_pressure_pa"] for _, s in reps) / len(reps)
+        kn = 128.4 * float(k) / 1e4
+        print(f"| {k} | {pd} | {pressure:.0f} | {kn / (pressure * 1e-3):.0f} |")
     print()
     print("Sheared model parameters by entry (quasi-static: the case gives no pressure in Pa, so only mu_s acts):")
     print()
