@@ -19,6 +19,8 @@ import subprocess
 import sys
 import time
 
+from dem_files import read_summary
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 CAMPAIGN = os.path.join(HERE, "..", "campaign")
 
@@ -38,8 +40,7 @@ def main():
         name = os.path.basename(d)
         if "gravity" in name:
             continue
-        with open(os.path.join(d, "summary.json")) as f:
-            dem = json.load(f)
+        dem = read_summary(d)
         cmd = [exe, "solve", os.path.join(d, "case.toml"), "--set", "model.kinematics=sheared",
                *extra, "--json"]
         t0 = time.time()

@@ -43,6 +43,9 @@ import tempfile
 
 import numpy as np
 
+from dem_files import (fields_path, read_csv, read_fields, read_profiles, read_summary, read_walls,
+                       summary_path)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 CAMPAIGN = os.path.join(HERE, "..", "campaign")
 EPS = 2e-2      # rate regularisation, units of omega (sheared::Options default)
@@ -50,20 +53,6 @@ DELTA = 2e-2    # slip regularisation, units of omega r_b
 PFLOOR = 1e-3   # smooth positive part of P
 GX = np.array([-0.77459666924148337704, 0.0, 0.77459666924148337704])
 GW = np.array([5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0])
-
-
-def read_csv(path):
-    with open(path) as f:
-        head = f.readline().strip().split(",")
-        rows = [line.strip().split(",") for line in f if line.strip()]
-    cols = {}
-    for k, name in enumerate(head):
-        vals = [r[k] for r in rows]
-        try:
-            cols[name] = np.array([float(v) for v in vals])
-        except ValueError:
-            cols[name] = np.array(vals)
-    return cols
 
 
 class Field:
@@ -241,8 +230,8 @@ def run_model(exe, case_dir, tmp, extra=()):
 def dem_walls(d, rb, rs, pitch):
     """Per wall of a DEM run: area, normal, friction, torque and axial force on the material, per
     unit dtheta, scaled by r_b and the mean barrel pressure (directions as in the docstring)."""
-    w = read_csv(os.path.join(d, "walls.csv"))
-    s = json.load(open(os.path.join(d, "summary.json")))
+    w = read_walls(d)
+    s = read_summary(d)
     pb = s["mean_barrel_pressure_pa"]
     h = pitch / (2 * math.pi)
     phi = math.radians(s["phi_b_deg"])
@@ -284,8 +273,8 @@ def dem_walls(d, rb, rs, pitch):
 def wall_profiles(F, d, rb, rs, pitch, nb=8):
     """Barrel and shaft P_n(zeta) and friction/P_n in nb zeta bands; flights P_n(r) in the DEM's
     radial bins; DEM (walls.csv bins merged, force-weighted) against the model (Gauss sampled)."""
-    w = read_csv(os.path.join(d, "walls.csv"))
-    pb = json.load(open(os.path.join(d, "summary.json")))["mean_barrel_pressure_pa"]
+    w = read_walls(d)
+    pb = read_summary(d)["mean_barrel_pressure_pa"]
     print()
     print(f"Barrel and shaft along the channel, {nb} bands from the leading (zeta = 0) to the trailing"
           " flight: mean P_n and friction / P_n (DEM: shear on the slip direction / pressure):")
@@ -368,10 +357,10 @@ def main():
                   "trailing": fr["flight"]}
             F = Field(fpath, rb, pitch, m["rheology"]["mu_s"], mu)
             F.set_scale(omega)
-            prof = read_csv(os.path.join(d, "profiles.csv"))
-            prof2 = read_csv(os.path.join(d2, "profiles.csv")) if os.path.isdir(d2) else None
-            s1 = json.load(open(os.path.join(d, "summary.json")))
-            s2 = json.load(open(os.path.join(d2, "summary.json"))) if prof2 is not None else None
+            prof = read_profiles(d)
+            prof2 = read_profiles(d2) if os.path.isdir(d2) else None
+            s1 = read_summary(d)
+            s2 = read_summary(d2) if prof2 is not None else None
             vs = omega * rb
             print()
             print(f"## {name}")
@@ -488,7 +477,7 @@ def sensitivity(exe, cases):
     print("|---|---|---|---|---|---|---|")
     for name in cases:
         d = os.path.join(CAMPAIGN, name)
-        s = json.load(open(os.path.join(d, "summary.json")))
+        s = read_summary(d)
         with open(os.path.join(d, "case.toml")) as f:
             text = f.read()
         mu = 0.0
@@ -544,7 +533,7 @@ def split_table(exe):
     names.sort(key=lambda n: (float(n[2:n.index("_")]), float(n[n.index("_mu") + 3:])))
     for name in names:
         d = os.path.join(CAMPAIGN, name)
-        s = json.load(open(os.path.join(d, "summary.json")))
+        s = read_summary(d)
         p = subprocess.run([exe, "solve", os.path.join(d, "case.toml"), "--set",
                             "model.kinematics=sheared", "--json"], capture_output=True, text=True)
         if not p.stdout.strip():
@@ -568,9 +557,7 @@ def map_tables(exe, tmp):
             continue
         for name in sorted(os.listdir(kd)):
             d = os.path.join(kd, name)
-            fpath = os.path.join(d, "fields.csv")
-            spath = os.path.join(d, "summary.json")
-            if not (os.path.isfile(fpath) and os.path.isfile(spath)):
+            if not (os.path.isfile(fields_path(d)) and os.path.isfile(summary_path(d))):
                 continue
             m, mf = run_model(exe, d, tmp)
             g = m["case"]["geometry"]
@@ -581,8 +568,8 @@ def map_tables(exe, tmp):
                       {"barrel": fr["barrel"], "shaft": fr["shaft"], "leading": fr["flight"],
                        "trailing": fr["flight"]})
             F.set_scale(omega)
-            dem = read_csv(fpath)
-            s = json.load(open(spath))
+            dem = read_fields(d)
+            s = read_summary(d)
             pb = s["mean_barrel_pressure_pa"]
             vs = omega * rb
             print()
@@ -599,7 +586,7 @@ def map_tables(exe, tmp):
             print("| zeta/p | DEM v_z | model v_z | DEM Omega/omega | model | DEM P | model P | DEM barrel mu |"
                   " model | DEM layer speed ratio |")
             print("|---|---|---|---|---|---|---|---|---|---|")
-            wl = read_csv(os.path.join(d, "walls.csv"))
+            wl = read_walls(d)
             sb = wl["surface"] == "barrel"
             wc, wp, wsh = wl["coordinate_m"][sb], wl["pressure_pa"][sb], wl["shear_pa"][sb]
             r = np.unique(dem["r_m"])

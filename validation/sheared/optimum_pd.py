@@ -34,6 +34,8 @@ import sys
 
 import numpy as np
 
+from dem_files import read_summary, summary_path
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 CAMPAIGN = os.path.normpath(os.path.join(HERE, "..", "campaign"))
 POINTS = os.path.normpath(os.path.join(HERE, "..", "optimum"))
@@ -50,17 +52,14 @@ def load(name):
     the replica directories of a point in validation/optimum/."""
     out = []
     for d in (os.path.join(CAMPAIGN, name), os.path.join(CAMPAIGN, "seed2", name)):
-        f = os.path.join(d, "summary.json")
-        if os.path.exists(f):
-            with open(f) as fh:
-                s = json.load(fh)
+        if os.path.exists(summary_path(d)):
+            s = read_summary(d)
             out.append((s["scaled_axial_velocity"], s["scaled_axial_velocity_stderr"]))
     if out:
         return out
     k = 0
-    while os.path.exists(os.path.join(POINTS, name, f"replica_{k}", "summary.json")):
-        with open(os.path.join(POINTS, name, f"replica_{k}", "summary.json")) as fh:
-            s = json.load(fh)
+    while os.path.exists(summary_path(os.path.join(POINTS, name, f"replica_{k}"))):
+        s = read_summary(os.path.join(POINTS, name, f"replica_{k}"))
         out.append((s["scaled_axial_velocity"], s["scaled_axial_velocity_stderr"]))
         k += 1
     return out

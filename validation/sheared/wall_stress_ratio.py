@@ -39,19 +39,7 @@ import sys
 
 import numpy as np
 
-
-def read_csv(path):
-    with open(path) as f:
-        head = f.readline().strip().split(",")
-        rows = [line.strip().split(",") for line in f if line.strip()]
-    cols = {}
-    for k, name in enumerate(head):
-        vals = [r[k] for r in rows]
-        try:
-            cols[name] = np.array([float(v) for v in vals])
-        except ValueError:
-            cols[name] = np.array(vals)
-    return cols
+from dem_files import read_fields, read_walls
 
 
 def read_case(path):
@@ -120,10 +108,10 @@ def wall_ratios(S, n, u):
 def analyse_run(d, case, depth=1, cells=1):
     """Per wall, a list of band dicts for one run directory d; the map cells depth ... depth +
     cells - 1 from the wall (1: the one next to it) pooled."""
-    f = read_csv(os.path.join(d, "fields.csv"))
+    f = read_fields(d)
     if "sigma_rr_pa" not in f:
         sys.exit(f"{d}/fields.csv has no stress tensor columns (a run of an older screwflow)")
-    w = read_csv(os.path.join(d, "walls.csv"))
+    w = read_walls(d)
     rb, rs, pitch, omega = case["rb"], case["rs"], case["pitch"], case["omega"]
     h = pitch / (2 * math.pi)
     r_vals = np.unique(np.round(f["r_m"], 12))

@@ -1,0 +1,60 @@
+"""Readers of the result files the validation/sheared scripts compare, written once for all of them.
+
+A `screwflow dem CASE --out DIR` run (or one replica_<k>/ of a --replicas set) holds
+  DIR/summary.json   the run's means (scaled_axial_velocity and its _stderr, phi_b_deg,
+                     mean_barrel_pressure_pa, ...),
+  DIR/profiles.csv   the radial bins' velocities,
+  DIR/walls.csv      the wall bins (surface, coordinate_m, pressure_pa, shear_pa, ...),
+  DIR/fields.csv     the (r, zeta) map (r_m, zeta_m, volume_m3, velocities, stresses);
+and `screwflow solve CASE --out-fields F.csv` writes the model's nodal fields in the same CSV form.
+Imported by the scripts beside it (they run with this directory first on sys.path). Needs numpy.
+"""
+import json
+import os
+
+import numpy as np
+
+
+def read_csv(path):
+    """The columns of a CSV file with a header line: {name: numpy array}, float where every value
+    is a number, else strings."""
+    with open(path) as f:
+        head = f.readline().strip().split(",")
+        rows = [line.strip().split(",") for line in f if line.strip()]
+    cols = {}
+    for k, name in enumerate(head):
+        vals = [r[k] for r in rows]
+        try:
+            cols[name] = np.array([float(v) for v in vals])
+        except ValueError:
+            cols[name] = np.array(vals)
+    return cols
+
+
+def summary_path(d):
+    return os.path.join(d, "summary.json")
+
+
+def read_summary(d):
+    """DIR/summary.json as a dict."""
+    with open(summary_path(d)) as f:
+        return json.load(f)
+
+
+def read_profiles(d):
+    """DIR/profiles.csv by column."""
+    return read_csv(os.path.join(d, "profiles.csv"))
+
+
+def read_walls(d):
+    """DIR/walls.csv by column."""
+    return read_csv(os.path.join(d, "walls.csv"))
+
+
+def fields_path(d):
+    return os.path.join(d, "fields.csv")
+
+
+def read_fields(d):
+    """DIR/fields.csv by column."""
+    return read_csv(fields_path(d))
