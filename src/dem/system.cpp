@@ -672,6 +672,7 @@ std::size_t System::memory_bytes() const {
          p.carry_xi.capacity() * sizeof(double);
   b += build_pos_.capacity() * sizeof(float);
   b += batch_.capacity() * sizeof(PairBatch);
+  for (const PairBatch& pb : batch_) b += pb.wall.capacity() * sizeof(WallMargin);
   b += sort_key_.capacity() * sizeof(std::uint64_t) +
        (sort_order_.capacity() + sort_new_.capacity()) * sizeof(int);
   for (const auto& t : thread_buf_) b += t.capacity() * sizeof(double);
