@@ -61,17 +61,28 @@ void ByteReader::fail(const std::string& what) const {
   bad(source_, "checkpoint " + what);
 }
 
+void write_checkpoint_file(const std::string& path,
+                           const std::function<void(ByteWriter&)>& write_payload) {
+  ByteWriter count = ByteWriter::counter();
+  write_payload(count);
+  const std::uint64_t length = count.size();
+  write_file_atomic(path, [&](const ChunkSink& sink) {
+    ByteWriter w = ByteWriter::streamed(sink);
+    w.put(kMagic);
+    w.put(kCheckpointVersion);
+    w.put(length);
+    write_payload(w);
+    if (w.size() != kPrefix + length)
+      throw std::logic_error("checkpoint payload of " + std::to_string(w.size() - kPrefix) +
+                             " bytes, counted " + std::to_string(length));
+    w.flush();
+    const std::uint32_t crc = w.crc();
+    sink(std::string_view(reinterpret_cast<const char*>(&crc), sizeof crc));
+  });
+}
+
 void write_checkpoint_file(const std::string& path, const std::vector<unsigned char>& payload) {
-  ByteWriter w;
-  w.put(kMagic);
-  w.put(kCheckpointVersion);
-  w.put(static_cast<std::uint64_t>(payload.size()));
-  std::vector<unsigned char> out = w.bytes();
-  out.insert(out.end(), payload.begin(), payload.end());
-  const std::uint32_t crc = crc32(out.data(), out.size());
-  const auto* c = reinterpret_cast<const unsigned char*>(&crc);
-  out.insert(out.end(), c, c + sizeof crc);
-  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(out.data()), out.size()));
+  write_checkpoint_file(path, [&](ByteWriter& w) { w.put_bytes(payload.data(), payload.size()); });
 }
 
 std::vector<unsigned char> read_checkpoint_file(const std::string& path, std::size_t max_bytes) {
@@ -127,8 +138,10 @@ std::vector<unsigned char> read_checkpoint_file(const std::string& path, std::si
   if (stored != computed)
     bad(path,
         "checkpoint is corrupt (CRC-32 " + hex32(computed) + ", " + hex32(stored) + " stored)");
-  return std::vector<unsigned char>(bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix),
-                                    bytes.end() - static_cast<std::ptrdiff_t>(kTrailer));
+  // The payload in place (no second copy of a large file).
+  bytes.resize(got - kTrailer);
+  bytes.erase(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix));
+  return bytes;
 }
 
 }  // namespace screwflow::dem

@@ -12,7 +12,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace screwflow::dem {
@@ -20,8 +22,28 @@ namespace screwflow::dem {
 // CRC-32 of n bytes, continuing from crc (0 to start).
 std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc = 0);
 
+// Writes values as their bytes. Three modes: into memory (the default; bytes()), counting only
+// (counter(): size() without storing), or streamed (streamed(sink): handed to sink in chunks of up
+// to kChunk bytes, large arrays directly, with the CRC-32 of everything kept; flush() hands over
+// the rest). Streaming lets a checkpoint of a large system be written without a copy of it.
 class ByteWriter {
  public:
+  using Sink = std::function<void(std::string_view)>;
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;
+
+  ByteWriter() = default;
+  static ByteWriter counter() {
+    ByteWriter w;
+    w.mode_ = Mode::count;
+    return w;
+  }
+  static ByteWriter streamed(const Sink& sink) {
+    ByteWriter w;
+    w.mode_ = Mode::stream;
+    w.sink_ = &sink;
+    return w;
+  }
+
   template <class T>
   void put(const T& v) {
     append(&v, sizeof(T));
@@ -35,14 +57,42 @@ class ByteWriter {
   void put_vec(const std::vector<T>& v) {
     put_vec(v.data(), v.size());
   }
+  void put_bytes(const void* data, std::size_t n) { append(data, n); }
+
   const std::vector<unsigned char>& bytes() const { return out_; }
+  std::uint64_t size() const { return size_; }
+  // Streamed mode: the CRC-32 of every byte handed over so far (call flush() first).
+  std::uint32_t crc() const { return crc_; }
+  void flush() {
+    if (mode_ != Mode::stream || out_.empty()) return;
+    hand_over(out_.data(), out_.size());
+    out_.clear();
+  }
 
  private:
+  enum class Mode { memory, count, stream };
   void append(const void* data, std::size_t n) {
+    size_ += n;
+    if (n == 0 || mode_ == Mode::count) return;
+    if (mode_ == Mode::stream && out_.size() + n > kChunk) {
+      flush();
+      if (n >= kChunk) {  // a large array: straight through, no copy
+        hand_over(data, n);
+        return;
+      }
+    }
     const std::size_t o = out_.size();
     out_.resize(o + n);
-    if (n > 0) std::memcpy(out_.data() + o, data, n);
+    std::memcpy(out_.data() + o, data, n);
   }
+  void hand_over(const void* data, std::size_t n) {
+    crc_ = crc32(data, n, crc_);
+    (*sink_)(std::string_view(static_cast<const char*>(data), n));
+  }
+  Mode mode_ = Mode::memory;
+  const Sink* sink_ = nullptr;
+  std::uint64_t size_ = 0;
+  std::uint32_t crc_ = 0;
   std::vector<unsigned char> out_;
 };
 
@@ -88,8 +138,14 @@ class ByteReader {
   std::string source_;
 };
 
-// Frames payload (magic, version, length, CRC-32) and writes it to path atomically. Throws
-// std::runtime_error naming the path when it cannot be written.
+// Frames a payload (magic, version, length, CRC-32) and writes it to path atomically. The payload
+// is what write_payload puts into the writer it is given; it is called twice, once to count the
+// bytes and once to stream them to the file, and must put the same bytes both times (checked), so
+// that no copy of the payload is held in memory. Throws std::runtime_error naming the path when it
+// cannot be written.
+void write_checkpoint_file(const std::string& path,
+                           const std::function<void(ByteWriter&)>& write_payload);
+// The same for a payload already in memory.
 void write_checkpoint_file(const std::string& path, const std::vector<unsigned char>& payload);
 
 // Reads path, checks the framing and the CRC-32 and returns the payload. Throws InputError naming

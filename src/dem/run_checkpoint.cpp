@@ -12,15 +12,16 @@ namespace screwflow::dem::run_detail {
 
 void save_run_checkpoint(const std::string& path, const CheckpointHeader& h, const System& s,
                          const Measurement& m) {
-  ByteWriter out;
-  out.put(h.hash);
-  out.put(h.step);
-  out.put(h.threads);
-  out.put(h.wall_seconds);
-  out.put(h.samples_taken);
-  s.save(out);
-  out.put_vec(m.state());
-  write_checkpoint_file(path, out.bytes());
+  const std::vector<double> measured = m.state();
+  write_checkpoint_file(path, [&](ByteWriter& out) {
+    out.put(h.hash);
+    out.put(h.step);
+    out.put(h.threads);
+    out.put(h.wall_seconds);
+    out.put(h.samples_taken);
+    s.save(out);
+    out.put_vec(measured);
+  });
 }
 
 void open_resume(Resume& r, const std::string& resume_from, std::uint64_t case_hash,

@@ -91,10 +91,28 @@ int write_all(int fd, std::string_view content) {
   return 0;
 }
 
-void write_through(const std::string& path, const std::string& resolved, std::string_view content) {
+// Hands produce() a sink that writes each chunk to fd; returns 0 or the errno of the first failure
+// (later chunks are then dropped). An exception of produce() propagates.
+int write_chunks(int fd, const ChunkProducer& produce) {
+  int e = 0;
+  produce([&](std::string_view chunk) {
+    if (e == 0) e = write_all(fd, chunk);
+  });
+  return e;
+}
+
+void write_through(const std::string& path, const std::string& resolved,
+                   const ChunkProducer& produce) {
   const int fd = ::open(resolved.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
   if (fd < 0) throw os_error("cannot write", path, errno);
-  const int e = write_all(fd, content);
+  struct Closer {
+    int fd;
+    ~Closer() {
+      if (fd >= 0) ::close(fd);
+    }
+  } closer{fd};
+  const int e = write_chunks(fd, produce);
+  closer.fd = -1;
   const int c = ::close(fd) == 0 ? 0 : errno;
   if (e != 0 || (c != 0 && c != EINTR)) throw os_error("cannot write", path, e != 0 ? e : c);
 }
@@ -145,9 +163,13 @@ OutputTarget resolve_output_target(const std::string& path) {
 }
 
 void write_file_atomic(const std::string& path, std::string_view content) {
+  write_file_atomic(path, [content](const ChunkSink& sink) { sink(content); });
+}
+
+void write_file_atomic(const std::string& path, const ChunkProducer& produce) {
   const OutputTarget t = resolve_output_target(path);
   if (t.kind == OutputKind::stream) {
-    write_through(path, t.path, content);
+    write_through(path, t.path, produce);
     return;
   }
   const std::string dir = parent_of(t.path);
@@ -162,7 +184,13 @@ void write_file_atomic(const std::string& path, std::string_view content) {
   } clear;
   int e = 0;
   if (replacing) ::fchmod(fd, old.st_mode & 07777);  // keeps the target's permissions
-  e = write_all(fd, content);
+  try {
+    e = write_chunks(fd, produce);
+  } catch (...) {  // the producer failed: no temporary left behind
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  }
   if (e == 0 && ::fsync(fd) != 0) e = errno;
   if (::close(fd) != 0 && e == 0 && errno != EINTR) e = errno;
   if (e == 0 && std::rename(tmp.c_str(), t.path.c_str()) != 0) {

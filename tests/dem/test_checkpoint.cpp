@@ -5,13 +5,16 @@
 
 #include <sys/stat.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "dem/checkpoint.hpp"
+#include "dem/version.hpp"
 #include "scratch.hpp"
 #include "screwflow/case/case_io.hpp"
 
@@ -112,5 +115,70 @@ TEST_CASE("A checkpoint file reads back what was written, and a damaged one is r
   }
   SECTION("a file larger than the bound is refused") {
     CHECK_THROWS_AS(read_checkpoint_file(path, good.size() - 1), InputError);
+  }
+}
+
+TEST_CASE("A streamed checkpoint is the documented frame, whole or not at all",
+          "[dem][checkpoint]") {
+  ScratchDir dir("checkpoint_stream");
+  const std::string path = (dir.path / "checkpoint.bin").string();
+  // More than two of the writer's chunks, with an array larger than a chunk and small values
+  // around it, so that buffered and direct hand-overs both occur.
+  std::vector<double> big(3 * ByteWriter::kChunk / sizeof(double) / 2 + 7);
+  for (std::size_t k = 0; k < big.size(); ++k) big[k] = 0.25 * static_cast<double>(k) - 3.0;
+  const std::vector<std::int32_t> small{1, -2, 3};
+  auto payload = [&](ByteWriter& w) {
+    w.put(std::int64_t{7});
+    w.put_vec(small);
+    w.put_vec(big);
+    w.put(2.5);
+  };
+  write_checkpoint_file(path, payload);
+
+  // The frame by hand: magic, version, payload length, payload, CRC-32 of all before it.
+  ByteWriter mem;
+  payload(mem);
+  const std::vector<unsigned char>& body = mem.bytes();
+  std::vector<unsigned char> expected = {'S', 'F', 'D', 'E', 'M', 'C', 'K', '1'};
+  auto append = [&](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    expected.insert(expected.end(), b, b + n);
+  };
+  const std::uint32_t version = kCheckpointVersion;
+  const std::uint64_t length = body.size();
+  append(&version, sizeof version);
+  append(&length, sizeof length);
+  append(body.data(), body.size());
+  const std::uint32_t crc = crc32(expected.data(), expected.size());
+  append(&crc, sizeof crc);
+  CHECK(file_bytes(path) == expected);
+  CHECK(read_checkpoint_file(path, expected.size()) == body);
+
+  SECTION("a payload that changes between its two passes is refused and the old file kept") {
+    int calls = 0;
+    CHECK_THROWS_AS(write_checkpoint_file(path,
+                                          [&](ByteWriter& w) {
+                                            w.put(std::int64_t{1});
+                                            if (++calls > 1) w.put(std::int64_t{2});
+                                          }),
+                    std::logic_error);
+    CHECK(file_bytes(path) == expected);
+  }
+  SECTION("a payload that throws leaves no file and no temporary") {
+    const std::string other = (dir.path / "other.bin").string();
+    int calls = 0;
+    CHECK_THROWS_AS(write_checkpoint_file(other,
+                                          [&](ByteWriter& w) {
+                                            w.put_vec(big);
+                                            if (++calls > 1) throw std::runtime_error("stop");
+                                          }),
+                    std::runtime_error);
+    std::size_t entries = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path)) {
+      INFO(e.path().string());
+      CHECK(e.path().filename() == "checkpoint.bin");
+      ++entries;
+    }
+    CHECK(entries == 1);
   }
 }

@@ -13,6 +13,7 @@
 // A write that fails (disk full, I/O error) throws std::runtime_error naming the path and the OS
 // error (exit status 1) and leaves no temporary file and no partial target.
 
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -36,6 +37,13 @@ OutputTarget resolve_output_target(const std::string& path);
 // Writes content to path as the rule above says. Throws InputError for a target that may not be
 // written, std::runtime_error naming the path and the OS error if writing fails.
 void write_file_atomic(const std::string& path, std::string_view content);
+
+// The same for content made in pieces (too large to hold twice in memory): produce(sink) calls
+// sink(chunk) for each piece in order. If produce throws, nothing is written (no temporary file, no
+// partial target; a FIFO has received what came before) and the exception propagates.
+using ChunkSink = std::function<void(std::string_view)>;
+using ChunkProducer = std::function<void(const ChunkSink&)>;
+void write_file_atomic(const std::string& path, const ChunkProducer& produce);
 
 // Creates a directory (and parents) if missing; throws std::runtime_error if it cannot be created
 // or is not writable.
