@@ -361,8 +361,7 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
       flight_lb = 0;
       if (r > 0) {
         const double aa = flight_offset_approx(w, theta, x[0], x[1], x[2]);
-        // No margin inside the shaft radius: there, far from the flight, flight_point's Newton
-        // iteration may end on a foot off the helicoid (tests/dem/test_walls.cpp).
+        // No margin inside the shaft radius (a centre there is inside the shaft; kept conservative).
         if (r >= w.shaft_radius_m)
           flight_lb = flight_distance_bound(
               w, std::fabs(aa) - w.half_thickness_m - w.lead_m * kFastAtan2Error, r);

@@ -5,5 +5,5 @@
 #include <cstdint>
 
 namespace screwflow::dem {
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 }  // namespace screwflow::dem

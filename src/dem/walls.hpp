@@ -191,7 +191,10 @@ inline WallPoint flight_point(const WallGeometry& w, double x, double y, double 
     psi -= step;
     if (std::fabs(step) < 1e-12) break;  // the next error would be ~1e-24
   }
-  double rho = r * std::cos(psi);
+  // Where cos psi < 0 (a centre near the axis, far from the face: possible without a shaft) the
+  // nearest face point for this psi is on the axis (rho = 0), which lies on the helicoid; the gap is
+  // then the distance to a point of the face, never less than the true distance.
+  double rho = std::max(0.0, r * std::cos(psi));
   if (rho > rt) {
     // Edge: minimise r^2 + rt^2 - 2 r rt cos psi + (ap + h psi)^2.
     rho = rt;

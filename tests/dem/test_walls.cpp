@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -320,4 +321,34 @@ TEST_CASE("The flight distance bound excludes every contact the flight test find
     INFO("r " << r << " phi " << phi << " z " << x[2]);
     CHECK(bound(0.0, x) <= std::sqrt(best) + 1e-12);
   }
+}
+
+TEST_CASE("Without a shaft, a centre near the axis far from the flight gets no false contact",
+          "[dem][walls]") {
+  // A shaftless screw (r_s = 0, allowed by the case reader). At r = 0.6, axial offset 6 from the
+  // mid-sheet (5.5 beyond the face), the face's Newton iteration ends at |psi| > pi/2, where
+  // r cos(psi) < 0 is no radius of the face; the gap must still not be below the true distance.
+  WallGeometry w = walls();
+  w.shaft_radius_m = 0.0;
+  const double x = 0.6, y = 0.0, z = 6.0;
+  const double a = flight_offset(w, 0.0, x, y, z);
+  REQUIRE(a == Approx(6.0));
+  const WallPoint q = flight_point(w, x, y, z, a);
+  // The true distance to the upper face (z + h phi = t/2) by brute force over rho in [0, r_tip],
+  // phi in one turn around the centre's own angle (the nearer sheet; the next one is 10 away).
+  double best = 1e300;
+  for (int i = 0; i <= 4000; ++i) {
+    const double phi = -kPi + 2 * kPi * i / 4000.0;
+    for (int j = 0; j <= 800; ++j) {
+      const double rho = w.tip_radius_m * j / 800.0;
+      double p[3];
+      sheet_point(w, rho, phi, p, +1.0);
+      best = std::min(best, std::hypot(x - p[0], y - p[1], z - p[2]));
+    }
+  }
+  INFO("gap " << q.gap << ", brute-force distance " << best);
+  // The grid's spacing (about 0.01 in rho and 0.0016 rad) bounds how far its minimum lies above
+  // the true distance.
+  CHECK(q.gap >= best - 0.02);
+  CHECK(q.gap > 0.5);  // a particle of radius 0.5 there does not touch the flight
 }
