@@ -24,6 +24,7 @@ import math
 import os
 import subprocess
 import sys
+import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -64,6 +65,17 @@ def dem_stats(reps):
     else:
         err = se[0]
     return mean, err, va, sum(phi) / len(phi), mob
+
+
+def stiffness_n_m(case_toml):
+    """(k_n in N/m, d_p in m) of a case: [dem] normal_stiffness_mg_over_d times m g / d_p, m the mass of a
+    sphere of the mean diameter d_p ([dem] particle_diameter) at [material] particle_density, g = 9.81 m/s^2
+    (the case's default gravity)."""
+    with open(case_toml, "rb") as f:
+        c = tomllib.load(f)
+    dp = c["dem"]["particle_diameter"]
+    mass = c["material"]["particle_density"] * math.pi * dp ** 3 / 6
+    return c["dem"]["normal_stiffness_mg_over_d"] * mass * 9.81 / dp, dp
 
 
 def solve(exe, case, sets):
@@ -141,14 +153,14 @@ def main():
               f"± {100 * math.hypot(err, e0) / m0:.1f} %")
     print()
     print("The DEM's mean pressure (summary.json mean_pressure_pa, over the replicas) and the stiffness number "
-          "kappa = k_n / (P d_p) it gives, with k_n = 128.4 N/m x (k_n / 1e4 m g / d_p) and d_p = 1 mm:")
+          "kappa = k_n / (P d_p) it gives, k_n in N/m and d_p from the dataset's case.toml (stiffness_n_m):")
     print()
     print("| k_n (m g/d_p) | p/d | mean pressure P (Pa) | kappa = k_n / (P d_p) |")
     print("|---|---|---|---|")
     for k, pd, reps, _, _, _ in rows:
         pressure = sum(s["mean_pressure_pa"] for _, s in reps) / len(reps)
-        kn = 128.4 * float(k) / 1e4
-        print(f"| {k} | {pd} | {pressure:.0f} | {kn / (pressure * 1e-3):.0f} |")
+        kn, dp = stiffness_n_m(os.path.join(reps[0][0], "case.toml"))
+        print(f"| {k} | {pd} | {pressure:.0f} | {kn / (pressure * dp):.0f} |")
     print()
     print("Sheared model parameters by entry (quasi-static: the case gives no pressure in Pa, so only mu_s acts):")
     print()
