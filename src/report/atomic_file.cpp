@@ -91,13 +91,19 @@ int write_all(int fd, std::string_view content) {
   return 0;
 }
 
-// Hands produce() a sink that writes each chunk to fd; returns 0 or the errno of the first failure
-// (later chunks are then dropped). An exception of produce() propagates.
+// Hands produce() a sink that writes each chunk to fd; returns 0 or the errno of the first failure,
+// at which produce() is stopped (the sink throws a private exception caught here). Any other
+// exception of produce() propagates.
 int write_chunks(int fd, const ChunkProducer& produce) {
+  struct Failed {};
   int e = 0;
-  produce([&](std::string_view chunk) {
-    if (e == 0) e = write_all(fd, chunk);
-  });
+  try {
+    produce([&](std::string_view chunk) {
+      e = write_all(fd, chunk);
+      if (e != 0) throw Failed{};
+    });
+  } catch (const Failed&) {
+  }
   return e;
 }
 

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
@@ -181,4 +182,25 @@ TEST_CASE("A streamed checkpoint is the documented frame, whole or not at all",
     }
     CHECK(entries == 1);
   }
+}
+
+TEST_CASE("A checkpoint write that fails stops the payload at the first failed chunk",
+          "[dem][checkpoint]") {
+  // /dev/full is a character device (written through) whose every write fails with ENOSPC.
+  if (::access("/dev/full", W_OK) != 0) {
+    WARN("/dev/full is not writable here; not tested");
+    return;
+  }
+  const std::vector<double> big(ByteWriter::kChunk / sizeof(double) + 1, 1.0);
+  int started = 0, finished = 0;
+  CHECK_THROWS_WITH(write_checkpoint_file("/dev/full",
+                                          [&](ByteWriter& w) {
+                                            ++started;
+                                            w.put_vec(big);  // over a chunk: handed over at once
+                                            w.put_vec(big);
+                                            ++finished;
+                                          }),
+                    Catch::Contains("/dev/full"));
+  CHECK(started == 2);   // the counting pass and the streamed one
+  CHECK(finished == 1);  // the streamed pass stopped at its first array
 }
