@@ -11,7 +11,8 @@
 // included: on a loaded machine the rate of the core the thread got), neighbour-list entries and
 // rebuilds, the arrays' bytes per particle (System::memory_bytes) and the peak RSS.
 // With more than one thread a step runs on the team or on one thread as timing says (TeamMode::
-// adaptive, the default); "solo %" is the share of probe cycles that chose one thread. A thread
+// adaptive, the default); "solo %" is the share of the chooser's decisions (one after each
+// probe) that chose one thread. A thread
 // count followed by t forces the team (TeamMode::team), for comparison on a loaded machine.
 // The thread list "a" alternates instead, for a comparison under a load that changes from second
 // to second: 2 threads run as one thread (TeamMode::solo: both parts on the calling thread, the

@@ -22,16 +22,19 @@
 // part order, walls and gravity added. The same thread count therefore gives bit-identical
 // results, whichever thread computes a part. A step runs its parts either on a team of threads-1
 // workers made by the System (std::thread), one dispatch per step with two barriers and the
-// closing one (three more on a rebuild, one per phase of the list build), or all on the calling
+// closing one (three more on a rebuild, one per phase of the list build, and a fourth when the
+// list's arrays change size), or all on the calling
 // thread, part after part, when timing shows the team to be slower (another process busy on a
 // core: TeamChooser). Waiting
 // threads spin for some tens of microseconds and then sleep (a condition variable), so that a
 // step never burns a core another process needs.
 //
-// After prepare(), step() allocates nothing unless the neighbour list or the carried histories
-// outgrow their capacity (then they grow to an eighth above their size), a recording step holds
-// more contacts than any before, or the storage is reordered (then the list and the carried
-// histories are trimmed if more than a quarter above their size: after the fill's peak).
+// After prepare(), a step that does not rebuild the list allocates nothing. A rebuild allocates when
+// the neighbour list, the carried histories or a part's partner array outgrow their capacity (they
+// grow to an eighth above their size), when the work split moves a part's range (its thread buffer
+// and wall margins follow it), or when the storage is reordered (then the list and the carried
+// histories are trimmed if more than a quarter above their size: after the fill's peak); a
+// recording step allocates when it holds more contacts than any before.
 
 #include <cstddef>
 #include <cstdint>
