@@ -17,6 +17,8 @@
 #include <string_view>
 #include <vector>
 
+#include "screwflow/report/atomic_file.hpp"
+
 namespace screwflow::dem {
 
 // CRC-32 of n bytes, continuing from crc (0 to start).
@@ -28,10 +30,15 @@ std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc = 0);
 // the rest). Streaming lets a checkpoint of a large system be written without a copy of it.
 class ByteWriter {
  public:
-  using Sink = std::function<void(std::string_view)>;
+  using Sink = ChunkSink;  // the atomic writer's (screwflow/report/atomic_file.hpp)
   static constexpr std::size_t kChunk = std::size_t{1} << 20;
 
   ByteWriter() = default;
+  // Move-only: a streamed writer points at its sink.
+  ByteWriter(const ByteWriter&) = delete;
+  ByteWriter& operator=(const ByteWriter&) = delete;
+  ByteWriter(ByteWriter&&) = default;
+  ByteWriter& operator=(ByteWriter&&) = default;
   static ByteWriter counter() {
     ByteWriter w;
     w.mode_ = Mode::count;
@@ -142,7 +149,8 @@ class ByteReader {
 // is what write_payload puts into the writer it is given; it is called twice, once to count the
 // bytes and once to stream them to the file, and must put the same bytes both times (checked), so
 // that no copy of the payload is held in memory. Throws std::runtime_error naming the path when it
-// cannot be written.
+// cannot be written (nothing is left behind), std::logic_error if the two passes put different
+// numbers of bytes, and whatever write_payload throws.
 void write_checkpoint_file(const std::string& path,
                            const std::function<void(ByteWriter&)>& write_payload);
 // The same for a payload already in memory.

@@ -132,3 +132,5 @@ double pair_kernel(PairBatch& b, int m, const ContactLaw& law, double dt) {
 }
 
 }  // namespace screwflow::dem
+
+#undef SCREWFLOW_ALWAYS_INLINE
