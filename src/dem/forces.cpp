@@ -296,7 +296,7 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
       // |x - x_ref| < min(cyl, flight - h |omega dt| n) - R - eps, squared (no square root).
       const double room =
           std::min(static_cast<double>(g.cyl), g.flight - flight_speed * n) - (R + eps);
-      if (room > 0 && ex * ex + ey * ey + ez * ez < room * room) {
+      if (cfg_.wall_margins && room > 0 && ex * ex + ey * ey + ez * ez < room * room) {
         hc[0] = hc[1] = hc[2] = 0.0;
         hf[0] = hf[1] = hf[2] = 0.0;
         if (kick) {

@@ -68,6 +68,9 @@ struct SystemConfig {
   double skin_m = 0;        // neighbour-list skin
   double max_radius_m = 0;  // largest particle radius at full size (for the cell size)
   int threads = 1;
+  // For tests: false runs every slot's wall tests (no wall-margin skip); the results are the same
+  // to the bit either way.
+  bool wall_margins = true;
 };
 
 // A particle-wall contact as seen in the last recorded step.

@@ -1,0 +1,194 @@
+// The wall-margin skip of the force pass (a slot whose margin excludes every wall contact skips the
+// wall tests) gives the same bits as running every wall test: the same system run both ways, with
+// the screw turning, the particles growing, a reorder of the storage, a change of the thread count
+// and a checkpoint save/restore along the way, ends in bit-identical positions, velocities and
+// angular velocities.
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "dem/checkpoint.hpp"
+#include "dem/dem_cases.hpp"
+#include "dem/fill.hpp"
+#include "dem/system.hpp"
+#include "screwflow/case/case_io.hpp"
+#include "screwflow/dem/dem.hpp"
+
+using namespace screwflow;
+using namespace screwflow::dem;
+
+namespace {
+
+struct Setup {
+  SystemConfig cfg;
+  FillPlan plan;
+  std::size_t stride = 1;  // every stride-th particle of the fill plan is added
+};
+
+// The conveyor of barrel diameter D_b, shaft diameter D_s and pitch ratio p/D_b (d_p = 1 mm),
+// friction 0.5 at the barrel, the flight and between particles, at most about max_particles of
+// its fill plan (a subset of a non-overlapping fill is non-overlapping).
+Setup make_setup(double barrel_d_m, double shaft_d_m, double pitch_ratio, bool margins,
+                 std::size_t max_particles) {
+  testing::SmallConveyor sc;
+  sc.barrel_diameter_m = barrel_d_m;
+  sc.shaft_diameter_m = shaft_d_m;
+  sc.pitch_ratio = pitch_ratio;
+  sc.flight_friction = 0.5;
+  sc.speed_rad_s = 60.0;
+  const CaseSpec c = parse_case(testing::small_conveyor_text(sc), "wall_skip.toml");
+  const ContactParameters k = contact_parameters(c);
+  Setup s;
+  s.cfg.walls = wall_geometry(c.geometry);
+  s.plan = plan_fill(c, s.cfg.walls);
+  s.cfg.omega_rad_s = c.operation.speed_rad_s;
+  ContactLaw law{k.normal_stiffness_n_m, k.tangential_stiffness_n_m, k.normal_damping_n_s_m,
+                 k.tangential_damping_n_s_m, 0.0};
+  s.cfg.pair = law;
+  s.cfg.pair.mu = k.particle_friction;
+  s.cfg.barrel_law = law;
+  s.cfg.barrel_law.mu = k.barrel_friction;
+  s.cfg.flight_law = law;
+  s.cfg.flight_law.mu = k.flight_friction;
+  s.cfg.shaft_law = law;
+  s.cfg.dt_s = k.time_step_s;
+  s.cfg.skin_m = 0.25 * c.dem.particle_diameter_m;
+  s.cfg.max_radius_m = 0.5 * s.plan.max_diameter_m;
+  s.cfg.threads = 1;
+  s.cfg.wall_margins = margins;
+  s.stride = std::max<std::size_t>(1, s.plan.x.size() / max_particles);
+  return s;
+}
+
+System make_system(const Setup& s) {
+  System sys(s.cfg);
+  for (std::size_t i = 0; i < s.plan.x.size(); i += s.stride) {
+    const double d = s.plan.diameter_m[i];
+    const int id = sys.add_particle(s.plan.x[i], s.plan.y[i], s.plan.z[i], 0.5 * d,
+                                    2500 * kPi * d * d * d / 6);
+    const double v[3] = {0.02 * std::sin(1.0 + id), 0.02 * std::cos(2.0 + id),
+                         0.02 * std::sin(3.0 * id)},
+                 w[3] = {0, 0, 0};
+    sys.set_velocity(id, v, w);
+  }
+  sys.set_radius_scale(s.plan.start_scale);
+  sys.set_gravity(0, -9.81, 0);
+  sys.prepare();
+  return sys;
+}
+
+// Steps q0 .. q1 - 1 of a run whose radii grow to full size over the first `grow` steps.
+void advance(System& sys, const Setup& s, int q0, int q1, int grow) {
+  sys.set_rotating(true);
+  for (int q = q0; q < q1; ++q) {
+    const double f = std::min(1.0, static_cast<double>(q + 1) / grow);
+    sys.set_radius_scale(s.plan.start_scale + (1 - s.plan.start_scale) * f);
+    sys.step(q % 50 == 49);
+  }
+}
+
+// FNV-1a over the bits of every position, velocity and angular velocity (index order).
+unsigned long long state_hash(const System& s) {
+  unsigned long long h = 1469598103934665603ull;
+  auto mix = [&](const double* x) {
+    unsigned char b[3 * sizeof(double)];
+    std::memcpy(b, x, sizeof b);
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+  };
+  for (int i = 0; i < s.size(); ++i) {
+    mix(s.pos(i));
+    mix(s.vel(i));
+    mix(s.omega(i));
+  }
+  return h;
+}
+
+// The first particle index where a and b differ in any bit (-1: none).
+int first_difference(const System& a, const System& b) {
+  for (int i = 0; i < a.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (a.pos(i)[c] != b.pos(i)[c] || a.vel(i)[c] != b.vel(i)[c] ||
+          a.omega(i)[c] != b.omega(i)[c])
+        return i;
+  return -1;
+}
+
+// Wall contacts of the last recorded step.
+std::size_t wall_contacts(const System& s) {
+  return s.wall_records().size();
+}
+
+// A checkpoint round trip: a fresh System of the same setup restored from a's bytes.
+System saved_and_restored(const System& a, const Setup& s) {
+  ByteWriter w;
+  a.save(w);
+  System b = make_system(s);
+  ByteReader r(w.bytes().data(), w.bytes().size(), "wall_skip checkpoint");
+  b.restore(r);
+  r.expect_end();
+  return b;
+}
+
+void run_both_ways(double barrel_d_m, double shaft_d_m, double pitch_ratio) {
+  INFO("D_b " << barrel_d_m << " m, D_s " << shaft_d_m << " m, p/D " << pitch_ratio);
+  const Setup on = make_setup(barrel_d_m, shaft_d_m, pitch_ratio, true, 500);
+  const Setup off = make_setup(barrel_d_m, shaft_d_m, pitch_ratio, false, 500);
+  System a = make_system(on), b = make_system(off);
+  REQUIRE(a.size() == b.size());
+  REQUIRE(a.size() > 100);
+  const int grow = 300;
+  CHECK(first_difference(a, b) == -1);
+  // One thread, the radii growing (steps 0 .. 249).
+  advance(a, on, 0, 250, grow);
+  advance(b, off, 0, 250, grow);
+  CHECK(a.radius_scale() < 1.0);
+  CHECK(wall_contacts(a) > 0);  // the walls are touched (recorded at step 249)
+  CHECK(wall_contacts(a) == wall_contacts(b));
+  CHECK(first_difference(a, b) == -1);
+  // Two threads (steps 250 .. 349; growth ends at 299).
+  a.set_threads(2);
+  b.set_threads(2);
+  advance(a, on, 250, 350, grow);
+  advance(b, off, 250, 350, grow);
+  CHECK(a.radius_scale() == 1.0);
+  CHECK(first_difference(a, b) == -1);
+  // Saved and restored into fresh systems, then on past the reorder
+  // due kSortEvery steps after prepare() (steps 350 .. 699).
+  System a2 = saved_and_restored(a, on), b2 = saved_and_restored(b, off);
+  REQUIRE(first_difference(a2, a) == -1);
+  a2.set_threads(2);
+  b2.set_threads(2);
+  advance(a2, on, 350, 700, grow);
+  advance(b2, off, 350, 700, grow);
+  CHECK(a2.last_sort_step() >= System::kSortEvery);
+  CHECK(a2.last_sort_step() == b2.last_sort_step());
+  CHECK(a2.rebuilds() == b2.rebuilds());
+  CHECK(wall_contacts(a2) > 0);
+  CHECK(wall_contacts(a2) == wall_contacts(b2));
+  CHECK(first_difference(a2, b2) == -1);
+  CHECK(state_hash(a2) == state_hash(b2));
+  // The particles moved (the comparison is of a live state, not of the start).
+  const System start = make_system(on);
+  CHECK(first_difference(a2, start) != -1);
+}
+
+}  // namespace
+
+TEST_CASE("The wall-margin skip gives the same bits as testing every wall, p/D 1",
+          "[dem][walls][wall_margins]") {
+  run_both_ways(0.016, 0.0055, 1.0);  // r_b 8 mm, r_s 2.75 mm, p 16 mm
+}
+
+TEST_CASE("The wall-margin skip gives the same bits as testing every wall, p/D 5",
+          "[dem][walls][wall_margins]") {
+  run_both_ways(0.016, 0.0055, 5.0);  // p 80 mm: the flight's height exceeds r_b
+}
+
+TEST_CASE("The wall-margin skip gives the same bits as testing every wall, no shaft",
+          "[dem][walls][wall_margins]") {
+  run_both_ways(0.016, 0.0, 1.0);
+}
