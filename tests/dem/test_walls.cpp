@@ -241,15 +241,45 @@ TEST_CASE("The approximate angle's pre-test never rejects what the exact test ac
   CHECK(accepted > 10000);
 }
 
-TEST_CASE("The flight distance bound excludes every contact the flight test finds",
-          "[dem][walls]") {
-  // flight_distance_bound from the approximate offset (as the wall margins use it): where the
-  // flight test (the pre-tests, then flight_point's gap < R, as System::finish_forces does it)
-  // finds a contact of radius R, the bound is below R; and it stays so for a centre moved by e and
-  // the screw turned by dTheta when the bound less |e| and h |dTheta| is used (the margins' motion
-  // rule). Random centres from the shaft to beyond the barrel; then the bound against the nearest
-  // point of the flight surface sampled over the whole turn (both faces, three sheets).
-  const WallGeometry w = walls();
+namespace {
+
+// The distance from x to the solid flight (every sheet) at screw angle theta, computed
+// independently of flight_point: the flight's section by the half-plane at angle psi is the
+// rectangle r_s <= rho <= r_tip, |z - z_k(psi)| <= t/2 (z_k = h (theta - psi) + k p), so the
+// squared distance to it is r^2 + rho*^2 - 2 r rho* cos(phi - psi) + dz^2 with rho* = r cos(phi -
+// psi) clamped to [r_s, r_tip] and dz = max(0, |a(psi)| - t/2), a the axial offset from the
+// nearest sheet. Minimised over psi on a grid of 720 over the turn, then on local grids around
+// the best, each 5 times finer (18 rounds: a step of 2e-15 rad at the end).
+double flight_solid_distance(const WallGeometry& w, double theta, const double x[3]) {
+  const double r = std::hypot(x[0], x[1]), phi = std::atan2(x[1], x[0]);
+  auto d2 = [&](double psi) {
+    const double rho =
+        std::min(std::max(r * std::cos(phi - psi), w.shaft_radius_m), w.tip_radius_m);
+    double a = x[2] + w.lead_m * (psi - theta);
+    a -= w.pitch_m * std::round(a / w.pitch_m);
+    const double dz = std::max(0.0, std::fabs(a) - w.half_thickness_m);
+    return std::max(0.0, r * r + rho * rho - 2 * r * rho * std::cos(phi - psi)) + dz * dz;
+  };
+  double step = 2 * kPi / 720, best_psi = 0, best = 1e300;
+  for (int i = 0; i < 720; ++i) {
+    const double psi = -kPi + step * i, f = d2(psi);
+    if (f < best) best = f, best_psi = psi;
+  }
+  for (int round = 0; round < 18; ++round) {
+    const double c = best_psi;
+    for (int k = -10; k <= 10; ++k) {
+      const double psi = c + step * k, f = d2(psi);
+      if (f < best) best = f, best_psi = psi;
+    }
+    step /= 5;
+  }
+  return std::sqrt(best);
+}
+
+// The bound of one geometry: against the flight test (contacts of radius R), under the margins'
+// motion rule, and against the solid's distance (flight_solid_distance) at random screw angles.
+void check_flight_distance_bound(const WallGeometry& w, unsigned seed) {
+  INFO("r_s " << w.shaft_radius_m << " p " << w.pitch_m << " h " << w.lead_m);
   const double c = w.half_thickness_m + w.lead_m * kFastAtan2Error;
   auto bound = [&](double theta, const double x[3]) {
     const double r = std::hypot(x[0], x[1]);
@@ -264,16 +294,26 @@ TEST_CASE("The flight distance bound excludes every contact the flight test find
     if (!flight_may_touch(w, a, r, reach)) return false;
     return flight_point(w, x[0], x[1], x[2], a).gap < R;
   };
-  std::mt19937_64 rng(5);
+  // Centres from the shaft (or 0.05 from the axis) to 1 beyond the barrel, axially within 8 of a
+  // sheet (the whole pitch at p = 16).
+  const double r_lo = std::max(w.shaft_radius_m, 0.05), band = std::min(w.pitch_m, 16.0);
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
-  int positive = 0, tight = 0, contacts = 0;
-  for (int k = 0; k < 200000; ++k) {
-    const double r = w.shaft_radius_m + 6.0 * u(rng);
+  auto centre = [&](double theta, double x[3]) {
+    const double r = r_lo + (w.barrel_radius_m + 1 - r_lo) * u(rng);
     const double phi = 2 * kPi * u(rng) - kPi;
-    const double x[3] = {r * std::cos(phi), r * std::sin(phi), w.pitch_m * u(rng)};
+    x[0] = r * std::cos(phi);
+    x[1] = r * std::sin(phi);
+    x[2] = w.lead_m * (theta - phi) + band * (u(rng) - 0.5);
+  };
+  int positive = 0, tight = 0, contacts = 0;
+  const int n = 100000;
+  for (int k = 0; k < n; ++k) {
     const double theta = 20 * u(rng) - 10, R = 0.2 + 0.8 * u(rng);
+    double x[3];
+    centre(theta, x);
     const double b = bound(theta, x);
-    INFO("r " << r << " phi " << phi << " z " << x[2] << " theta " << theta << " R " << R);
+    INFO("x " << x[0] << " " << x[1] << " " << x[2] << " theta " << theta << " R " << R);
     REQUIRE(b >= 0);
     if (touches(theta, x, R)) {
       REQUIRE(b < R);
@@ -293,34 +333,58 @@ TEST_CASE("The flight distance bound excludes every contact the flight test find
         b - std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) - w.lead_m * std::fabs(dtheta);
     if (touches(theta + dtheta, y, R)) REQUIRE(moved < R);
   }
-  CHECK(contacts > 10000);
-  CHECK(positive > 100000);  // not vacuous: most centres are outside the flight by a margin
-  CHECK(tight > 50000);      // and near the flight the bound is within a factor 2
-  // The sampled surface over the whole turn (screw angle 0): the bound is below its nearest point.
-  for (int k = 0; k < 200; ++k) {
-    const double r = w.shaft_radius_m + 6.0 * u(rng);
-    const double phi = 2 * kPi * u(rng) - kPi;
-    const double x[3] = {r * std::cos(phi), r * std::sin(phi), w.pitch_m * u(rng)};
-    double best = 1e300;
-    for (int s = -1; s <= 1; ++s) {
-      for (int ip = 0; ip < 720; ++ip) {
-        const double ang = -kPi + 2 * kPi * ip / 720.0;
-        for (double side : {-1.0, 1.0}) {
-          for (int ir = 0; ir <= 80; ++ir) {
-            const double rho = w.shaft_radius_m + (w.tip_radius_m - w.shaft_radius_m) * ir / 80.0;
-            const double p[3] = {rho * std::cos(ang), rho * std::sin(ang),
-                                 -w.lead_m * ang + side * w.half_thickness_m + s * w.pitch_m};
-            const double dx = x[0] - p[0], dy = x[1] - p[1];
-            double dz = x[2] - p[2];
-            dz -= w.pitch_m * std::round(dz / w.pitch_m);
-            best = std::min(best, dx * dx + dy * dy + dz * dz);
-          }
-        }
+  CHECK(contacts > n / 20);
+  CHECK(positive > n / 2);  // not vacuous: most centres are outside the flight by a margin
+  CHECK(tight > n / 4);     // and near the flight the bound is within a factor 2
+  // Against the distance to the solid flight, at random screw angles: bound <= distance to 1e-9
+  // relative. The reference is a distance to points of the flight, so it is at most the gap of
+  // flight_point's foot (outside the flight, the foot outside the shaft), to the same tolerance.
+  int near = 0, agree = 0;
+  for (int k = 0; k < 400; ++k) {
+    const double theta = 20 * u(rng) - 10;
+    double x[3];
+    centre(theta, x);
+    const double d = flight_solid_distance(w, theta, x);
+    const double b = bound(theta, x);
+    INFO("x " << x[0] << " " << x[1] << " " << x[2] << " theta " << theta << " distance " << d
+              << " bound " << b);
+    CHECK(b <= d * (1 + 1e-9) + 1e-12);
+    const double a = flight_offset(w, theta, x[0], x[1], x[2]);
+    const WallPoint q = flight_point(w, x[0], x[1], x[2], a);
+    INFO("flight_point gap " << q.gap << " foot radius " << q.rho);
+    if (q.gap > 0 && q.rho >= w.shaft_radius_m) {
+      CHECK(d <= q.gap * (1 + 1e-9) + 1e-12);
+      // Within reach of a contact (d < 1.5) and with a shaft, flight_point's foot is the nearest
+      // point: the two agree to 1e-9. (Without a shaft, near the axis, flight_point's gap is up to
+      // 3 % above the distance to the axis, which the flight's inner edge reaches.)
+      if (w.shaft_radius_m > 0 && d < 1.5) {
+        CHECK(d >= q.gap * (1 - 1e-9) - 1e-12);
+        ++agree;
       }
     }
-    INFO("r " << r << " phi " << phi << " z " << x[2]);
-    CHECK(bound(0.0, x) <= std::sqrt(best) + 1e-12);
+    near += d > 0 && b > 0.5 * d;
   }
+  CHECK(near > 50);  // the bound is not trivially small
+  if (w.shaft_radius_m > 0) CHECK(agree > 20);
+}
+
+}  // namespace
+
+TEST_CASE("The flight distance bound excludes every contact the flight test finds",
+          "[dem][walls]") {
+  // flight_distance_bound from the approximate offset (as the wall margins use it): where the
+  // flight test (the pre-tests, then flight_point's gap < R, as System::finish_forces does it)
+  // finds a contact of radius R, the bound is below R; and it stays so for a centre moved by e and
+  // the screw turned by dTheta when the bound less |e| and h |dTheta| is used (the margins' motion
+  // rule). Then the bound against the distance to the solid flight. Lengths in d_p.
+  WallGeometry w = walls();  // p/D 1, r_s 2.75 > h = 2.55
+  check_flight_distance_bound(w, 5);
+  w.pitch_m = 80.0;  // p/D 5: h = 12.7 > r_b
+  w.lead_m = w.pitch_m / (2 * kPi);
+  check_flight_distance_bound(w, 6);
+  w = walls();  // no shaft
+  w.shaft_radius_m = 0.0;
+  check_flight_distance_bound(w, 7);
 }
 
 TEST_CASE("Without a shaft, a centre near the axis far from the flight gets no false contact",
