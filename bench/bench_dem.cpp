@@ -63,23 +63,6 @@ double cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-// FNV-1a over the bits of every position, velocity and angular velocity (index order): equal
-// hashes mean bit-identical states, so a change that should not alter results can be checked.
-unsigned long long state_hash(const System& s) {
-  unsigned long long h = 1469598103934665603ull;
-  auto mix = [&](const double* x) {
-    unsigned char b[3 * sizeof(double)];
-    std::memcpy(b, x, sizeof b);
-    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
-  };
-  for (int i = 0; i < s.size(); ++i) {
-    mix(s.pos(i));
-    mix(s.vel(i));
-    mix(s.omega(i));
-  }
-  return h;
-}
-
 long peak_rss_kb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -165,7 +148,7 @@ int main(int argc, char** argv) {
             g.label, s.size(), names[m], work / sec[m], work / sec[m] / 2, work / cpu[m],
             sec[0] / sec[m], static_cast<double>(s.list_entries()) / s.size(), "-",
             static_cast<double>(s.memory_bytes()) / s.size(), peak_rss_kb() / 1024.0, solo.c_str(),
-            state_hash(s));
+            static_cast<unsigned long long>(s.state_hash()));
       }
       std::fflush(stdout);
       continue;
@@ -200,7 +183,7 @@ int main(int argc, char** argv) {
           g.label, t.size(), thr.c_str(), rate, rate / threads, work / cpu, rate / rate1,
           static_cast<double>(t.list_entries()) / t.size(), t.rebuilds() - r0,
           static_cast<double>(t.memory_bytes()) / t.size(), peak_rss_kb() / 1024.0, solo.c_str(),
-          state_hash(t));
+          static_cast<unsigned long long>(t.state_hash()));
       std::fflush(stdout);
     }
   }

@@ -97,31 +97,6 @@ MeasureOptions measure_options(const CaseSpec& c, const Schedule& sch, double om
   return mo;
 }
 
-SystemConfig system_config(const CaseSpec& c, const ContactParameters& k, const WallGeometry& w,
-                           const FillPlan& plan, double omega, double dt, int threads) {
-  SystemConfig cfg;
-  cfg.walls = w;
-  cfg.omega_rad_s = omega;
-  auto law = [&](double mu) {
-    ContactLaw l;
-    l.kn = k.normal_stiffness_n_m;
-    l.kt = k.tangential_stiffness_n_m;
-    l.gn = k.normal_damping_n_s_m;
-    l.gt = k.tangential_damping_n_s_m;
-    l.mu = mu;
-    return l;
-  };
-  cfg.pair = law(k.particle_friction);
-  cfg.barrel_law = law(k.barrel_friction);
-  cfg.shaft_law = law(k.shaft_friction);
-  cfg.flight_law = law(k.flight_friction);
-  cfg.dt_s = dt;
-  cfg.skin_m = 0.25 * c.dem.particle_diameter_m;  // measured best of 0.1 ... 0.4 (bench_dem)
-  cfg.max_radius_m = 0.5 * plan.max_diameter_m;
-  cfg.threads = threads;
-  return cfg;
-}
-
 // The particles of the fill plan, with a small random velocity (seeded by the case), at the plan's
 // start radius scale.
 void add_particles(System& sys, const CaseSpec& c, const ContactParameters& k,
@@ -342,6 +317,32 @@ class PhaseRunner {
 
 }  // namespace
 
+SystemConfig run_detail::system_config(const CaseSpec& c, const ContactParameters& k,
+                                       const WallGeometry& w, const FillPlan& plan, double omega,
+                                       double dt, int threads) {
+  SystemConfig cfg;
+  cfg.walls = w;
+  cfg.omega_rad_s = omega;
+  auto law = [&](double mu) {
+    ContactLaw l;
+    l.kn = k.normal_stiffness_n_m;
+    l.kt = k.tangential_stiffness_n_m;
+    l.gn = k.normal_damping_n_s_m;
+    l.gt = k.tangential_damping_n_s_m;
+    l.mu = mu;
+    return l;
+  };
+  cfg.pair = law(k.particle_friction);
+  cfg.barrel_law = law(k.barrel_friction);
+  cfg.shaft_law = law(k.shaft_friction);
+  cfg.flight_law = law(k.flight_friction);
+  cfg.dt_s = dt;
+  cfg.skin_m = 0.25 * c.dem.particle_diameter_m;  // measured best of 0.1 ... 0.4 (bench_dem)
+  cfg.max_radius_m = 0.5 * plan.max_diameter_m;
+  cfg.threads = threads;
+  return cfg;
+}
+
 DemResult run_dem(const CaseSpec& c, const RunOptions& opt) {
   const auto t_start = Clock::now();
   validate_case(c);
@@ -400,7 +401,7 @@ DemResult run_dem(const CaseSpec& c, const RunOptions& opt) {
     }
   }
 
-  System sys(system_config(c, k, w, plan, omega, dt, threads));
+  System sys(run_detail::system_config(c, k, w, plan, omega, dt, threads));
   add_particles(sys, c, k, plan);
   sys.prepare();
   if (ck.reader) run_detail::restore_run_state(ck, sys, meas);

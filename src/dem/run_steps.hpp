@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "checkpoint.hpp"
+#include "screwflow/dem/contact.hpp"
 #include "screwflow/dem/dem.hpp"
+#include "screwflow/dem/fill.hpp"
 #include "screwflow/dem/measure.hpp"
 #include "system.hpp"
 #include "vtk.hpp"
@@ -60,6 +62,11 @@ struct CheckpointHeader {
 
 // Writes the checkpoint file (framed and checked by checkpoint.hpp) atomically: the header, the
 // system's state, then the measurement's accumulators.
+// The particle system's configuration for a case: its walls, the contact laws of its particles and
+// walls (friction from the case), time step dt, screw speed omega, skin 0.25 d_p, threads.
+SystemConfig system_config(const CaseSpec& c, const ContactParameters& k, const WallGeometry& w,
+                           const FillPlan& plan, double omega, double dt, int threads);
+
 void save_run_checkpoint(const std::string& path, const CheckpointHeader& h, const System& s,
                          const Measurement& m);
 

@@ -693,6 +693,21 @@ double System::kinetic_energy() const {
   return e;
 }
 
+std::uint64_t System::state_hash() const {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const double* x) {
+    unsigned char b[3 * sizeof(double)];
+    std::memcpy(b, x, sizeof b);
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+  };
+  for (int i = 0; i < n_; ++i) {  // by particle (add_particle order), not by storage slot
+    mix(pos(i));
+    mix(vel(i));
+    mix(omega(i));
+  }
+  return h;
+}
+
 void System::save(ByteWriter& out) const {
   out.put(static_cast<std::int64_t>(n_));
   out.put(scale_);

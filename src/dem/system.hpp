@@ -166,6 +166,9 @@ class System {
   // System made with the same config and particles added in the same way (sizes and indices are
   // checked; a mismatch throws InputError naming the checkpoint).
   void save(ByteWriter& out) const;
+  // FNV-1a over the bits of every position, velocity and angular velocity, by particle: equal
+  // hashes mean bit-identical states (for benchmarks and tests that check a change alters nothing).
+  std::uint64_t state_hash() const;
   void restore(ByteReader& in);
 
  private:

@@ -10,7 +10,9 @@
 
 #include "dem/dem_cases.hpp"
 #include "dem/fill.hpp"
+#include "dem/run_steps.hpp"
 #include "dem/system.hpp"
+#include "dem/test_system.hpp"
 #include "screwflow/case/case_io.hpp"
 #include "screwflow/dem/dem.hpp"
 
@@ -34,40 +36,17 @@ Setup small_setup(int threads) {
   const CaseSpec c = parse_case(testing::small_conveyor_text(sc), "small.toml");
   const ContactParameters k = contact_parameters(c);
   Setup s;
-  s.cfg.walls = wall_geometry(c.geometry);
-  s.plan = plan_fill(c, s.cfg.walls);
-  s.cfg.omega_rad_s = c.operation.speed_rad_s;
-  ContactLaw law{k.normal_stiffness_n_m, k.tangential_stiffness_n_m, k.normal_damping_n_s_m,
-                 k.tangential_damping_n_s_m, 0.0};
-  s.cfg.pair = law;
-  s.cfg.pair.mu = k.particle_friction;
-  s.cfg.barrel_law = law;
-  s.cfg.barrel_law.mu = k.barrel_friction;
-  s.cfg.shaft_law = s.cfg.flight_law = law;
-  s.cfg.dt_s = k.time_step_s;
+  const WallGeometry walls = wall_geometry(c.geometry);
+  s.plan = plan_fill(c, walls);
+  s.cfg = run_detail::system_config(c, k, walls, s.plan, c.operation.speed_rad_s, k.time_step_s,
+                                    threads);
   s.dp = c.dem.particle_diameter_m;
-  s.cfg.skin_m = 0.25 * s.dp;
-  s.cfg.max_radius_m = 0.5 * s.plan.max_diameter_m;
-  s.cfg.threads = threads;
   return s;
 }
 
+// (a deterministic spread of initial velocities, 0.01 d_p per contact time or so)
 System make_system(const Setup& s) {
-  System sys(s.cfg);
-  for (std::size_t i = 0; i < s.plan.x.size(); ++i) {
-    const double d = s.plan.diameter_m[i];
-    const int id = sys.add_particle(s.plan.x[i], s.plan.y[i], s.plan.z[i], 0.5 * d,
-                                    2500 * kPi * d * d * d / 6);
-    // A deterministic spread of initial velocities (0.01 d_p per contact time or so).
-    const double v[3] = {0.01 * std::sin(1.0 + id), 0.01 * std::cos(2.0 + id),
-                         0.01 * std::sin(3.0 * id)},
-                 w[3] = {0, 0, 0};
-    sys.set_velocity(id, v, w);
-  }
-  sys.set_radius_scale(s.plan.start_scale);
-  sys.set_gravity(0, -9.81, 0);
-  sys.prepare();
-  return sys;
+  return testing::make_test_system(s.cfg, s.plan, 0.01);
 }
 
 // Steps with the radius growing to full size over the first half, the screw turning.

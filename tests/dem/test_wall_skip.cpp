@@ -14,7 +14,9 @@
 #include "dem/checkpoint.hpp"
 #include "dem/dem_cases.hpp"
 #include "dem/fill.hpp"
+#include "dem/run_steps.hpp"
 #include "dem/system.hpp"
+#include "dem/test_system.hpp"
 #include "screwflow/case/case_io.hpp"
 #include "screwflow/dem/dem.hpp"
 
@@ -43,42 +45,16 @@ Setup make_setup(double barrel_d_m, double shaft_d_m, double pitch_ratio, bool m
   const CaseSpec c = parse_case(testing::small_conveyor_text(sc), "wall_skip.toml");
   const ContactParameters k = contact_parameters(c);
   Setup s;
-  s.cfg.walls = wall_geometry(c.geometry);
-  s.plan = plan_fill(c, s.cfg.walls);
-  s.cfg.omega_rad_s = c.operation.speed_rad_s;
-  ContactLaw law{k.normal_stiffness_n_m, k.tangential_stiffness_n_m, k.normal_damping_n_s_m,
-                 k.tangential_damping_n_s_m, 0.0};
-  s.cfg.pair = law;
-  s.cfg.pair.mu = k.particle_friction;
-  s.cfg.barrel_law = law;
-  s.cfg.barrel_law.mu = k.barrel_friction;
-  s.cfg.flight_law = law;
-  s.cfg.flight_law.mu = k.flight_friction;
-  s.cfg.shaft_law = law;
-  s.cfg.dt_s = k.time_step_s;
-  s.cfg.skin_m = 0.25 * c.dem.particle_diameter_m;
-  s.cfg.max_radius_m = 0.5 * s.plan.max_diameter_m;
-  s.cfg.threads = 1;
+  const WallGeometry walls = wall_geometry(c.geometry);
+  s.plan = plan_fill(c, walls);
+  s.cfg = run_detail::system_config(c, k, walls, s.plan, c.operation.speed_rad_s, k.time_step_s, 1);
   s.cfg.wall_margins = margins;
   s.stride = std::max<std::size_t>(1, s.plan.x.size() / max_particles);
   return s;
 }
 
 System make_system(const Setup& s) {
-  System sys(s.cfg);
-  for (std::size_t i = 0; i < s.plan.x.size(); i += s.stride) {
-    const double d = s.plan.diameter_m[i];
-    const int id = sys.add_particle(s.plan.x[i], s.plan.y[i], s.plan.z[i], 0.5 * d,
-                                    2500 * kPi * d * d * d / 6);
-    const double v[3] = {0.02 * std::sin(1.0 + id), 0.02 * std::cos(2.0 + id),
-                         0.02 * std::sin(3.0 * id)},
-                 w[3] = {0, 0, 0};
-    sys.set_velocity(id, v, w);
-  }
-  sys.set_radius_scale(s.plan.start_scale);
-  sys.set_gravity(0, -9.81, 0);
-  sys.prepare();
-  return sys;
+  return testing::make_test_system(s.cfg, s.plan, 0.02, s.stride);
 }
 
 // Steps q0 .. q1 - 1 of a run whose radii grow to full size over the first `grow` steps.
@@ -89,22 +65,6 @@ void advance(System& sys, const Setup& s, int q0, int q1, int grow) {
     sys.set_radius_scale(s.plan.start_scale + (1 - s.plan.start_scale) * f);
     sys.step(q % 50 == 49);
   }
-}
-
-// FNV-1a over the bits of every position, velocity and angular velocity (index order).
-unsigned long long state_hash(const System& s) {
-  unsigned long long h = 1469598103934665603ull;
-  auto mix = [&](const double* x) {
-    unsigned char b[3 * sizeof(double)];
-    std::memcpy(b, x, sizeof b);
-    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
-  };
-  for (int i = 0; i < s.size(); ++i) {
-    mix(s.pos(i));
-    mix(s.vel(i));
-    mix(s.omega(i));
-  }
-  return h;
 }
 
 // The first particle index where a and b differ in any bit (-1: none).
@@ -170,7 +130,7 @@ void run_both_ways(double barrel_d_m, double shaft_d_m, double pitch_ratio) {
   CHECK(wall_contacts(a2) > 0);
   CHECK(wall_contacts(a2) == wall_contacts(b2));
   CHECK(first_difference(a2, b2) == -1);
-  CHECK(state_hash(a2) == state_hash(b2));
+  CHECK(a2.state_hash() == b2.state_hash());
   // The particles moved (the comparison is of a live state, not of the start).
   const System start = make_system(on);
   CHECK(first_difference(a2, start) != -1);
