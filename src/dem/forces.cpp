@@ -16,12 +16,6 @@ namespace screwflow::dem {
 
 namespace {
 
-inline void cross(const double a[3], const double b[3], double c[3]) {
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 // The largest float not above v (v itself when representable; infinity stays infinity).
 inline float float_below(double v) {
   float f = static_cast<float>(v);

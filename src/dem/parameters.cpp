@@ -28,6 +28,16 @@ double paper_restitution() {
 
 }  // namespace
 
+ContactLaw contact_law(const ContactParameters& k, double mu) {
+  ContactLaw l;
+  l.kn = k.normal_stiffness_n_m;
+  l.kt = k.tangential_stiffness_n_m;
+  l.gn = k.normal_damping_n_s_m;
+  l.gt = k.tangential_damping_n_s_m;
+  l.mu = mu;
+  return l;
+}
+
 ContactParameters contact_parameters(const CaseSpec& c) {
   const DemOptions& d = c.dem;
   auto fail = [&](const std::string& key, double value, const std::string& rule) {

@@ -323,19 +323,10 @@ SystemConfig run_detail::system_config(const CaseSpec& c, const ContactParameter
   SystemConfig cfg;
   cfg.walls = w;
   cfg.omega_rad_s = omega;
-  auto law = [&](double mu) {
-    ContactLaw l;
-    l.kn = k.normal_stiffness_n_m;
-    l.kt = k.tangential_stiffness_n_m;
-    l.gn = k.normal_damping_n_s_m;
-    l.gt = k.tangential_damping_n_s_m;
-    l.mu = mu;
-    return l;
-  };
-  cfg.pair = law(k.particle_friction);
-  cfg.barrel_law = law(k.barrel_friction);
-  cfg.shaft_law = law(k.shaft_friction);
-  cfg.flight_law = law(k.flight_friction);
+  cfg.pair = contact_law(k, k.particle_friction);
+  cfg.barrel_law = contact_law(k, k.barrel_friction);
+  cfg.shaft_law = contact_law(k, k.shaft_friction);
+  cfg.flight_law = contact_law(k, k.flight_friction);
   cfg.dt_s = dt;
   cfg.skin_m = 0.25 * c.dem.particle_diameter_m;  // measured best of 0.1 ... 0.4 (bench_dem)
   cfg.max_radius_m = 0.5 * plan.max_diameter_m;

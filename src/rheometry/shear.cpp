@@ -116,16 +116,6 @@ Setup make_setup(const CaseSpec& c, const CellOptions& o) {
   return s;
 }
 
-dem::ContactLaw law_of(const dem::ContactParameters& k, double mu) {
-  dem::ContactLaw l;
-  l.kn = k.normal_stiffness_n_m;
-  l.kt = k.tangential_stiffness_n_m;
-  l.gn = k.normal_damping_n_s_m;
-  l.gt = k.tangential_damping_n_s_m;
-  l.mu = mu;
-  return l;
-}
-
 // Places the particles on a random subset of a lattice at start scale s0, then grows them to full
 // size frictionless at fixed volume and lets them settle.
 void grow_packing(Cell& cell, const Setup& s, const CellOptions& o, double y0, double height) {
@@ -264,7 +254,7 @@ CellResult run_shear_point(const CaseSpec& c, const CellOptions& o) {
   cfg.box.ly = s.ly;
   cfg.box.lz = s.lz;
   cfg.box.periodic_y = true;
-  cfg.pair = law_of(s.k, s.k.particle_friction);
+  cfg.pair = dem::contact_law(s.k, s.k.particle_friction);
   cfg.wall = cfg.pair;
   cfg.dt_s = s.k.time_step_s;
   cfg.skin_m = 0.3 * s.d_p;
@@ -392,8 +382,8 @@ CellResult run_wall_point(const CaseSpec& c, const CellOptions& o) {
   cfg.box.lz = s.lz;
   cfg.box.ly = s.ly;
   cfg.box.periodic_y = false;
-  cfg.pair = law_of(s.k, s.k.particle_friction);
-  cfg.wall = law_of(s.k, 0.0);
+  cfg.pair = dem::contact_law(s.k, s.k.particle_friction);
+  cfg.wall = dem::contact_law(s.k, 0.0);
   cfg.flat_wall = true;
   cfg.top_wall_y = s.ly;
   cfg.dt_s = s.k.time_step_s;

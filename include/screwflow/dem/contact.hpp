@@ -21,6 +21,13 @@
 
 namespace screwflow::dem {
 
+// c = a x b.
+inline void cross(const double a[3], const double b[3], double c[3]) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 struct ContactLaw {
   double kn = 0;  // N/m
   double kt = 0;  // N/m

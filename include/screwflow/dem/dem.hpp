@@ -14,6 +14,7 @@
 
 #include "screwflow/case/case.hpp"
 #include "screwflow/core/moments.hpp"
+#include "screwflow/dem/contact.hpp"
 #include "screwflow/dem/measure.hpp"
 #include "screwflow/dem/output.hpp"
 
@@ -49,6 +50,9 @@ struct ContactParameters {
 
 // Resolves and checks the DEM parameters of a case. Throws InputError (file, key, value, rule).
 ContactParameters contact_parameters(const CaseSpec& c);
+
+// The contact law (screwflow/dem/contact.hpp) of these parameters with Coulomb coefficient mu.
+ContactLaw contact_law(const ContactParameters& k, double mu);
 
 // A stable hash of everything in the case that changes the simulation (geometry, material,
 // friction, speed, [dem]) and of the checkpoint format version; a checkpoint carries it.
