@@ -28,6 +28,8 @@ import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, os.path.join(TOP, "validation", "sheared"))
+import dem_files  # noqa: E402  (the readers of the DEM's result files)
 PDS = (1, 3, 5)
 STIFF = ("1e4", "1e5", "1e6")
 
@@ -44,10 +46,8 @@ def dataset_dirs(k, pd):
 def load_dem(k, pd):
     reps = []
     for d in dataset_dirs(k, pd):
-        f = os.path.join(d, "summary.json")
-        if os.path.exists(f):
-            with open(f) as fh:
-                s = json.load(fh)
+        if os.path.exists(dem_files.summary_path(d)):
+            s = dem_files.read_summary(d)
             if s.get("status") == "completed":
                 reps.append((d, s))
     return reps
