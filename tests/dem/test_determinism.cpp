@@ -24,29 +24,17 @@ namespace {
 // The small conveyor (D_b = 8 d_p, some 300 particles), grown to full size from its lattice start
 // with the screw turning, barrel and particle friction 0.5: contacts, walls, histories and list
 // rebuilds are all exercised within a few hundred steps.
-struct Setup {
-  SystemConfig cfg;
-  FillPlan plan;
-  double dp = 0;
-};
+using Setup = testing::TestSetup;
 
 Setup small_setup(int threads) {
   testing::SmallConveyor sc;
   sc.speed_rad_s = 60.0;
-  const CaseSpec c = parse_case(testing::small_conveyor_text(sc), "small.toml");
-  const ContactParameters k = contact_parameters(c);
-  Setup s;
-  const WallGeometry walls = wall_geometry(c.geometry);
-  s.plan = plan_fill(c, walls);
-  s.cfg = run_detail::system_config(c, k, walls, s.plan, c.operation.speed_rad_s, k.time_step_s,
-                                    threads);
-  s.dp = c.dem.particle_diameter_m;
-  return s;
+  return testing::make_test_setup(sc, "small.toml", threads);
 }
 
 // (a deterministic spread of initial velocities, 0.01 d_p per contact time or so)
 System make_system(const Setup& s) {
-  return testing::make_test_system(s.cfg, s.plan, 0.01);
+  return testing::make_test_system(s, 0.01);
 }
 
 // Steps with the radius growing to full size over the first half, the screw turning.

@@ -25,11 +25,7 @@ using namespace screwflow::dem;
 
 namespace {
 
-struct Setup {
-  SystemConfig cfg;
-  FillPlan plan;
-  std::size_t stride = 1;  // every stride-th particle of the fill plan is added
-};
+using Setup = testing::TestSetup;
 
 // The conveyor of barrel diameter D_b, shaft diameter D_s and pitch ratio p/D_b (d_p = 1 mm),
 // friction 0.5 at the barrel, the flight and between particles, at most about max_particles of
@@ -42,19 +38,14 @@ Setup make_setup(double barrel_d_m, double shaft_d_m, double pitch_ratio, bool m
   sc.pitch_ratio = pitch_ratio;
   sc.flight_friction = 0.5;
   sc.speed_rad_s = 60.0;
-  const CaseSpec c = parse_case(testing::small_conveyor_text(sc), "wall_skip.toml");
-  const ContactParameters k = contact_parameters(c);
-  Setup s;
-  const WallGeometry walls = wall_geometry(c.geometry);
-  s.plan = plan_fill(c, walls);
-  s.cfg = run_detail::system_config(c, k, walls, s.plan, c.operation.speed_rad_s, k.time_step_s, 1);
+  Setup s = testing::make_test_setup(sc, "wall_skip.toml", 1);
   s.cfg.wall_margins = margins;
   s.stride = std::max<std::size_t>(1, s.plan.x.size() / max_particles);
   return s;
 }
 
 System make_system(const Setup& s) {
-  return testing::make_test_system(s.cfg, s.plan, 0.02, s.stride);
+  return testing::make_test_system(s, 0.02);
 }
 
 // Steps q0 .. q1 - 1 of a run whose radii grow to full size over the first `grow` steps.
