@@ -53,6 +53,196 @@ inline void push(std::vector<T>& v, const T& x) {
   v.push_back(x);
 }
 
+// Gravity on a slot: F += m g (N).
+inline void add_gravity(double* F, double m, const double* gravity) {
+  F[0] += m * gravity[0];
+  F[1] += m * gravity[1];
+  F[2] += m * gravity[2];
+}
+
+// Velocity Verlet's second half kick: v += (dt / 2) F / m, w += (dt / 2) T / I (F: force and
+// torque, 6; half = dt / 2).
+inline void half_kick(double* v, double* w, const double* F, double im, double ii, double half) {
+  for (int c = 0; c < 3; ++c) {
+    v[c] += half * F[c] * im;
+    w[c] += half * F[3 + c] * ii;
+  }
+}
+
+// The wall margins (WallMargin): a slot is tested against the walls only when its margin does
+// not exclude every contact. A cylinder gap is 1-Lipschitz in the centre; the flight's lower
+// bound (flight_distance_bound) too, and it moves by at most h |omega| dt a rotation step. So no
+// wall is within R of a centre x when |x - x_ref| + R + eps < cyl and |x - x_ref| + R + eps + h
+// |omega dt| n < flight, n the rotation steps since the margins were set; eps (1e-9 of the box)
+// covers the rounding of these sums and squares. The skipped tests would have found no contact,
+// so the results are the same to the bit.
+struct MarginTest {
+  double pitch_m;         // the periodic box (m)
+  double eps_m;           // allowance for rounding (m)
+  double flight_speed_m;  // h |omega dt|: the flight's largest displacement a rotation step (m)
+  std::uint32_t now;      // the rotation step (low 32 bits)
+
+  // Whether margin g excludes every wall contact of a sphere of radius R (m) centred at x.
+  bool excludes_walls(const WallMargin& g, const double* x, double R) const {
+    const double p = pitch_m, halfp = 0.5 * p;
+    const double ex = x[0] - g.x, ey = x[1] - g.y;
+    double ez = x[2] - g.z;
+    if (ez > halfp) ez -= p;
+    if (ez < -halfp) ez += p;
+    const std::uint32_t du = now - g.stamp;  // modulo 2^32
+    const double n = static_cast<double>(du <= 0x7fffffffu ? du : 0u - du);
+    // |x - x_ref| < min(cyl, flight - h |omega dt| n) - R - eps, squared (no square root).
+    const double room =
+        std::min(static_cast<double>(g.cyl), g.flight - flight_speed_m * n) - (R + eps_m);
+    return room > 0 && ex * ex + ey * ey + ez * ez < room * room;
+  }
+};
+
+MarginTest margin_test(const SystemConfig& cfg, long long rotation_steps) {
+  const WallGeometry& w = cfg.walls;
+  return {w.pitch_m, 1e-9 * std::max(w.barrel_radius_m, w.pitch_m),
+          w.lead_m * std::fabs(cfg.omega_rad_s * cfg.dt_s),
+          static_cast<std::uint32_t>(rotation_steps)};
+}
+
+// Lower bounds on a centre's distances to the cylinders (barrel, shaft) and to the flight (m;
+// infinite for a wall that is absent).
+struct WallBounds {
+  double cyl, flight;
+};
+
+// New margins at centre x with the bounds lb at rotation step now (less the distance from x to
+// the single-precision reference point).
+inline void set_wall_margin(WallMargin& g, const double* x, const WallBounds& lb,
+                            std::uint32_t now) {
+  g.x = static_cast<float>(x[0]);
+  g.y = static_cast<float>(x[1]);
+  g.z = static_cast<float>(x[2]);
+  const double ex = x[0] - g.x, ey = x[1] - g.y, ez = x[2] - g.z;
+  const double off = std::sqrt(ex * ex + ey * ey + ez * ez);
+  g.cyl = float_below(lb.cyl - off);
+  g.flight = float_below(lb.flight - off);
+  g.stamp = now;
+}
+
+// What the wall phase keeps over a part's slots: the largest delta / (2 R), the contacts whose
+// centre is beyond the surface (gap < 0), and (when recording) every contact.
+struct WallTally {
+  double max_ratio = 0;
+  long long escaped = 0;
+  std::vector<WallRecord>* records = nullptr;
+};
+
+// One slot in the wall phase: centre (m), velocity (m/s), angular velocity (rad/s), radius (m),
+// force and torque (N, N m; 6) and the particle's index.
+struct WallSlot {
+  const double* x;
+  const double* v;
+  const double* om;
+  double R;
+  double* F;
+  int particle;
+};
+
+// The step's walls: the configuration, the screw's angular velocity (rad/s, 0 when not turning)
+// and angle (rad).
+struct WallPhase {
+  const SystemConfig& cfg;
+  double omega_rad_s;
+  double theta_rad;
+};
+
+// The contact of slot s with a surface at q (normal, foot c, gap) turning at wall_omega about
+// the axis: the law's force on F, its torque -R n x f, the history hist updated, tallied.
+void wall_contact(const WallSlot& s, const WallPoint& q, const ContactLaw& law, double wall_omega,
+                  double dt, double* hist, Surface surface, WallTally& t) {
+  const double R = s.R;
+  const double* v = s.v;
+  double* F = s.F;
+  const double delta = R - q.gap;
+  if (q.gap < 0) ++t.escaped;
+  double wxn[3];
+  cross(s.om, q.n, wxn);
+  // Wall velocity at the foot: omega e_z x c.
+  const double vw[3] = {-wall_omega * q.c[1], wall_omega * q.c[0], 0.0};
+  const double vr[3] = {v[0] - R * wxn[0] - vw[0], v[1] - R * wxn[1] - vw[1],
+                        v[2] - R * wxn[2] - vw[2]};
+  double f[3];
+  contact_force(law, delta, q.n, vr, dt, hist, f);
+  double nxf[3];
+  cross(q.n, f, nxf);
+  F[0] += f[0];
+  F[1] += f[1];
+  F[2] += f[2];
+  F[3] -= R * nxf[0];
+  F[4] -= R * nxf[1];
+  F[5] -= R * nxf[2];
+  t.max_ratio = std::max(t.max_ratio, delta / (2.0 * R));
+  if (t.records) {
+    WallRecord out;
+    out.particle = s.particle;
+    out.surface = static_cast<int>(surface);
+    for (int c = 0; c < 3; ++c) {
+      out.c[c] = q.c[c];
+      out.f[c] = f[c];
+      out.rel_v[c] = v[c] - vw[c];
+    }
+    push(*t.records, out);
+  }
+}
+
+// The wall forces on slot s: the barrel or the shaft (history hc), then the flight (history hf);
+// a history with no contact is zeroed. Returns the lower bounds on the distances at the centre
+// for its new margins (the flight's 0 inside the shaft radius: kept conservative there).
+WallBounds wall_forces(const WallPhase& ph, const WallSlot& s, double* hc, double* hf,
+                       WallTally& t) {
+  const SystemConfig& cfg = ph.cfg;
+  const WallGeometry& w = cfg.walls;
+  const double* x = s.x;
+  const double R = s.R;
+  const double dt = cfg.dt_s;
+  constexpr double kFar = std::numeric_limits<double>::infinity();
+  const double r = std::sqrt(x[0] * x[0] + x[1] * x[1]);
+  bool cyl = false;
+  if (cfg.barrel && w.barrel_radius_m - r < R) {
+    wall_contact(s, barrel_point(w, x[0], x[1], x[2]), cfg.barrel_law, 0.0, dt, hc, Surface::barrel,
+                 t);
+    cyl = true;
+  } else if (cfg.shaft && r - w.shaft_radius_m < R) {
+    wall_contact(s, shaft_point(w, x[0], x[1], x[2]), cfg.shaft_law, ph.omega_rad_s, dt, hc,
+                 Surface::shaft, t);
+    cyl = true;
+  }
+  if (!cyl) hc[0] = hc[1] = hc[2] = 0.0;
+  bool fl = false;
+  double flight_lb = kFar;
+  if (cfg.flight) {
+    flight_lb = 0;
+    if (r > 0) {
+      const double aa = flight_offset_approx(w, ph.theta_rad, x[0], x[1], x[2]);
+      if (r >= w.shaft_radius_m)
+        flight_lb = flight_distance_bound(
+            w, std::fabs(aa) - w.half_thickness_m - w.lead_m * kFastAtan2Error, r);
+      if (flight_may_touch_approx_at(w, aa, r, R + w.half_thickness_m)) {
+        const double a = flight_offset(w, ph.theta_rad, x[0], x[1], x[2]);
+        if (flight_may_touch(w, a, r, R + w.half_thickness_m)) {
+          const WallPoint q = flight_point(w, x[0], x[1], x[2], a);
+          if (q.gap < R) {
+            wall_contact(s, q, cfg.flight_law, ph.omega_rad_s, dt, hf,
+                         a >= 0 ? Surface::trailing : Surface::leading, t);
+            fl = true;
+          }
+        }
+      }
+    }
+  }
+  if (!fl) hf[0] = hf[1] = hf[2] = 0.0;
+  double cyl_lb = kFar;
+  if (cfg.barrel) cyl_lb = w.barrel_radius_m - r;
+  if (cfg.shaft) cyl_lb = std::min(cyl_lb, r - w.shaft_radius_m);
+  return {cyl_lb, flight_lb};
+}
+
 }  // namespace
 
 // Kick and drift (velocity Verlet's first half) of part's slots, and the largest squared
@@ -226,9 +416,9 @@ void System::pair_forces_impl(int tid) {
   thread_max_[tid] = mr;
 }
 
-// Sums the thread buffers into the force array (in thread order) for this thread's slots, adds
-// walls and gravity, and (kick) the second half kick.
-void System::finish_forces(int tid, int T, bool kick, bool record) {
+// Adds the other threads' buffers into the force array (in thread order) for this thread's slots
+// and zeroes them for the next step.
+void System::add_thread_buffers(int tid, int T) {
   const int i0 = range_[tid], i1 = range_[tid + 1];
   for (int t = 1; t < T; ++t) {
     const int b0 = std::max(i0, range_[t]);
@@ -241,162 +431,42 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
       buf[q - off] = 0.0;
     }
   }
-  const WallGeometry& w = cfg_.walls;
-  const double dt = cfg_.dt_s, half = 0.5 * dt;
-  const double p = w.pitch_m, halfp = 0.5 * p;
-  const double omega = rotating_ ? cfg_.omega_rad_s : 0.0;
-  const double theta = screw_angle_rad();
-  const double s = scale_;
-  double mr = 0;
-  long long escaped = 0;
-  std::vector<WallRecord>* recs =
-      record ? (tid == 0 ? &wall_rec_ : &thread_wall_rec_[tid]) : nullptr;
-  if (recs) recs->clear();
-  // The wall margins (WallMargin): a slot is tested against the walls only when its margin does
-  // not exclude every contact. A cylinder gap is 1-Lipschitz in the centre; the flight's lower
-  // bound (flight_distance_bound) too, and it moves by at most h |omega| dt a rotation step. So no
-  // wall is within R of a centre x when |x - x_ref| + R + eps < cyl and |x - x_ref| + R + eps + h
-  // |omega dt| n < flight, n the rotation steps since the margins were set; eps (1e-9 of the box)
-  // covers the rounding of these sums and squares. The skipped tests would have found no contact,
-  // so the results are the same to the bit.
+}
+
+// The closing phase for this thread's slots: the thread buffers summed into the force array, then
+// per slot gravity, the walls (unless its margin excludes every wall contact; new margins where
+// tested) and (kick) the second half kick.
+void System::finish_forces(int tid, int T, bool kick, bool record) {
+  const int i0 = range_[tid], i1 = range_[tid + 1];
+  add_thread_buffers(tid, T);
+  const double half = 0.5 * cfg_.dt_s;
+  const WallPhase phase{cfg_, rotating_ ? cfg_.omega_rad_s : 0.0, screw_angle_rad()};
+  WallTally tally;
+  tally.records = record ? (tid == 0 ? &wall_rec_ : &thread_wall_rec_[tid]) : nullptr;
+  if (tally.records) tally.records->clear();
   PairBatch& pb = batch_[tid];
   if (pb.wall_first != i0 || pb.wall.size() != static_cast<std::size_t>(i1 - i0))
     move_wall_margins(pb, i0, i1);
-  const double eps = 1e-9 * std::max(w.barrel_radius_m, p);
-  const double flight_speed = w.lead_m * std::fabs(cfg_.omega_rad_s * dt);  // m per rotation step
-  const auto now = static_cast<std::uint32_t>(rotation_steps_);
-  constexpr float kFar = std::numeric_limits<float>::infinity();
+  const MarginTest margins = margin_test(cfg_, rotation_steps_);
   for (int i = i0; i < i1; ++i) {
     const std::size_t i3 = 3 * static_cast<std::size_t>(i);
-    const double* x = &pos_[i3];
-    double* v = &vel_[i3];
-    double* om = &omg_[i3];
-    const double R = base_radius_[i] * s;
     double* F = &force_[2 * i3];
-    const double m = mass_[i];
-    F[0] += m * gravity_[0];
-    F[1] += m * gravity_[1];
-    F[2] += m * gravity_[2];
+    add_gravity(F, mass_[i], gravity_);
+    const WallSlot slot{&pos_[i3], &vel_[i3], &omg_[i3], base_radius_[i] * scale_, F, id_[i]};
     double* hc = &wall_shear_[2 * i3];
     double* hf = &wall_shear_[2 * i3 + 3];
     WallMargin& g = pb.wall[static_cast<std::size_t>(i - i0)];
-    {
-      const double ex = x[0] - g.x, ey = x[1] - g.y;
-      double ez = x[2] - g.z;
-      if (ez > halfp) ez -= p;
-      if (ez < -halfp) ez += p;
-      const std::uint32_t du = now - g.stamp;  // modulo 2^32
-      const double n = static_cast<double>(du <= 0x7fffffffu ? du : 0u - du);
-      // |x - x_ref| < min(cyl, flight - h |omega dt| n) - R - eps, squared (no square root).
-      const double room =
-          std::min(static_cast<double>(g.cyl), g.flight - flight_speed * n) - (R + eps);
-      if (cfg_.wall_margins && room > 0 && ex * ex + ey * ey + ez * ez < room * room) {
-        hc[0] = hc[1] = hc[2] = 0.0;
-        hf[0] = hf[1] = hf[2] = 0.0;
-        if (kick) {
-          const double im = inv_mass(i), ii = inv_inertia(i);
-          for (int c = 0; c < 3; ++c) {
-            v[c] += half * F[c] * im;
-            om[c] += half * F[3 + c] * ii;
-          }
-        }
-        continue;
-      }
+    if (cfg_.wall_margins && margins.excludes_walls(g, slot.x, slot.R)) {
+      hc[0] = hc[1] = hc[2] = 0.0;
+      hf[0] = hf[1] = hf[2] = 0.0;
+    } else {
+      const WallBounds lb = wall_forces(phase, slot, hc, hf, tally);
+      set_wall_margin(g, slot.x, lb, margins.now);
     }
-    const double r = std::sqrt(x[0] * x[0] + x[1] * x[1]);
-    // One contact with a surface: normal, foot, wall velocity, law, history slot.
-    auto touch = [&](const WallPoint& q, const ContactLaw& law, double wall_omega, double* hist,
-                     int surface) {
-      const double delta = R - q.gap;
-      if (q.gap < 0) ++escaped;
-      double wxn[3];
-      cross(om, q.n, wxn);
-      // Wall velocity at the foot: omega e_z x c.
-      const double vw[3] = {-wall_omega * q.c[1], wall_omega * q.c[0], 0.0};
-      const double vr[3] = {v[0] - R * wxn[0] - vw[0], v[1] - R * wxn[1] - vw[1],
-                            v[2] - R * wxn[2] - vw[2]};
-      double f[3];
-      contact_force(law, delta, q.n, vr, dt, hist, f);
-      double nxf[3];
-      cross(q.n, f, nxf);
-      F[0] += f[0];
-      F[1] += f[1];
-      F[2] += f[2];
-      F[3] -= R * nxf[0];
-      F[4] -= R * nxf[1];
-      F[5] -= R * nxf[2];
-      mr = std::max(mr, delta / (2.0 * R));
-      if (recs) {
-        WallRecord out;
-        out.particle = id_[i];
-        out.surface = surface;
-        for (int c = 0; c < 3; ++c) {
-          out.c[c] = q.c[c];
-          out.f[c] = f[c];
-          out.rel_v[c] = v[c] - vw[c];
-        }
-        push(*recs, out);
-      }
-    };
-    bool cyl = false;
-    if (cfg_.barrel && w.barrel_radius_m - r < R) {
-      touch(barrel_point(w, x[0], x[1], x[2]), cfg_.barrel_law, 0.0, hc,
-            static_cast<int>(Surface::barrel));
-      cyl = true;
-    } else if (cfg_.shaft && r - w.shaft_radius_m < R) {
-      touch(shaft_point(w, x[0], x[1], x[2]), cfg_.shaft_law, omega, hc,
-            static_cast<int>(Surface::shaft));
-      cyl = true;
-    }
-    if (!cyl) hc[0] = hc[1] = hc[2] = 0.0;
-    bool fl = false;
-    double flight_lb = kFar;
-    if (cfg_.flight) {
-      flight_lb = 0;
-      if (r > 0) {
-        const double aa = flight_offset_approx(w, theta, x[0], x[1], x[2]);
-        // No margin inside the shaft radius (a centre there is inside the shaft; kept conservative).
-        if (r >= w.shaft_radius_m)
-          flight_lb = flight_distance_bound(
-              w, std::fabs(aa) - w.half_thickness_m - w.lead_m * kFastAtan2Error, r);
-        if (flight_may_touch_approx_at(w, aa, r, R + w.half_thickness_m)) {
-          const double a = flight_offset(w, theta, x[0], x[1], x[2]);
-          if (flight_may_touch(w, a, r, R + w.half_thickness_m)) {
-            const WallPoint q = flight_point(w, x[0], x[1], x[2], a);
-            if (q.gap < R) {
-              touch(q, cfg_.flight_law, omega, hf,
-                    static_cast<int>(a >= 0 ? Surface::trailing : Surface::leading));
-              fl = true;
-            }
-          }
-        }
-      }
-    }
-    if (!fl) hf[0] = hf[1] = hf[2] = 0.0;
-    // New margins at this centre (less its distance to the single-precision reference point).
-    {
-      double cyl_lb = kFar;
-      if (cfg_.barrel) cyl_lb = w.barrel_radius_m - r;
-      if (cfg_.shaft) cyl_lb = std::min(cyl_lb, r - w.shaft_radius_m);
-      g.x = static_cast<float>(x[0]);
-      g.y = static_cast<float>(x[1]);
-      g.z = static_cast<float>(x[2]);
-      const double ex = x[0] - g.x, ey = x[1] - g.y, ez = x[2] - g.z;
-      const double off = std::sqrt(ex * ex + ey * ey + ez * ez);
-      g.cyl = float_below(cyl_lb - off);
-      g.flight = float_below(flight_lb - off);
-      g.stamp = now;
-    }
-    if (kick) {
-      const double im = inv_mass(i), ii = inv_inertia(i);
-      for (int c = 0; c < 3; ++c) {
-        v[c] += half * F[c] * im;
-        om[c] += half * F[3 + c] * ii;
-      }
-    }
+    if (kick) half_kick(&vel_[i3], &omg_[i3], F, inv_mass(i), inv_inertia(i), half);
   }
-  thread_max_[tid] = std::max(thread_max_[tid], mr);
-  thread_escaped_[tid] = escaped;
+  thread_max_[tid] = std::max(thread_max_[tid], tally.max_ratio);
+  thread_escaped_[tid] = tally.escaped;
 }
 
 }  // namespace screwflow::dem

@@ -189,6 +189,7 @@ class System {
   void pair_forces(int tid, bool record);
   template <bool Record, bool Friction>
   void pair_forces_impl(int tid);
+  void add_thread_buffers(int tid, int T);
   void finish_forces(int tid, int T, bool kick, bool record);
   void sync(int T);
   void ensure_team();
