@@ -16,13 +16,6 @@ namespace screwflow::dem {
 
 namespace {
 
-// The largest float not above v (v itself when representable; infinity stays infinity).
-inline float float_below(double v) {
-  float f = static_cast<float>(v);
-  if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-  return f;
-}
-
 // The part's wall margins moved to its new slot range [i0, i1): those of slots in both ranges kept,
 // the others zero (no margin). Grows the array (an eighth above) only beyond its capacity.
 void move_wall_margins(PairBatch& pb, int i0, int i1) {
@@ -69,35 +62,7 @@ inline void half_kick(double* v, double* w, const double* F, double im, double i
   }
 }
 
-// The wall margins (WallMargin): a slot is tested against the walls only when its margin does
-// not exclude every contact. A cylinder gap is 1-Lipschitz in the centre; the flight's lower
-// bound (flight_distance_bound) too, and it moves by at most h |omega| dt a rotation step. So no
-// wall is within R of a centre x when |x - x_ref| + R + eps < cyl and |x - x_ref| + R + eps + h
-// |omega dt| n < flight, n the rotation steps since the margins were set; eps (1e-9 of the box)
-// covers the rounding of these sums and squares. The skipped tests would have found no contact,
-// so the results are the same to the bit.
-struct MarginTest {
-  double pitch_m;         // the periodic box (m)
-  double eps_m;           // allowance for rounding (m)
-  double flight_speed_m;  // h |omega dt|: the flight's largest displacement a rotation step (m)
-  std::uint32_t now;      // the rotation step (low 32 bits)
-
-  // Whether margin g excludes every wall contact of a sphere of radius R (m) centred at x.
-  bool excludes_walls(const WallMargin& g, const double* x, double R) const {
-    const double p = pitch_m, halfp = 0.5 * p;
-    const double ex = x[0] - g.x, ey = x[1] - g.y;
-    double ez = x[2] - g.z;
-    if (ez > halfp) ez -= p;
-    if (ez < -halfp) ez += p;
-    const std::uint32_t du = now - g.stamp;  // modulo 2^32
-    const double n = static_cast<double>(du <= 0x7fffffffu ? du : 0u - du);
-    // |x - x_ref| < min(cyl, flight - h |omega dt| n) - R - eps, squared (no square root).
-    const double room =
-        std::min(static_cast<double>(g.cyl), g.flight - flight_speed_m * n) - (R + eps_m);
-    return room > 0 && ex * ex + ey * ey + ez * ez < room * room;
-  }
-};
-
+// The margin test of this step (wall_margin.hpp): eps is 1e-9 of the box.
 MarginTest margin_test(const SystemConfig& cfg, long long rotation_steps) {
   const WallGeometry& w = cfg.walls;
   return {w.pitch_m, 1e-9 * std::max(w.barrel_radius_m, w.pitch_m),
@@ -110,20 +75,6 @@ MarginTest margin_test(const SystemConfig& cfg, long long rotation_steps) {
 struct WallBounds {
   double cyl, flight;
 };
-
-// New margins at centre x with the bounds lb at rotation step now (less the distance from x to
-// the single-precision reference point).
-inline void set_wall_margin(WallMargin& g, const double* x, const WallBounds& lb,
-                            std::uint32_t now) {
-  g.x = static_cast<float>(x[0]);
-  g.y = static_cast<float>(x[1]);
-  g.z = static_cast<float>(x[2]);
-  const double ex = x[0] - g.x, ey = x[1] - g.y, ez = x[2] - g.z;
-  const double off = std::sqrt(ex * ex + ey * ey + ez * ez);
-  g.cyl = float_below(lb.cyl - off);
-  g.flight = float_below(lb.flight - off);
-  g.stamp = now;
-}
 
 // What the wall phase keeps over a part's slots: the largest delta / (2 R), the contacts whose
 // centre is beyond the surface (gap < 0), and (when recording) every contact.
@@ -461,7 +412,7 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
       hf[0] = hf[1] = hf[2] = 0.0;
     } else {
       const WallBounds lb = wall_forces(phase, slot, hc, hf, tally);
-      set_wall_margin(g, slot.x, lb, margins.now);
+      margins.set(g, slot.x, lb.cyl, lb.flight);
     }
     if (kick) half_kick(&vel_[i3], &omg_[i3], F, inv_mass(i), inv_inertia(i), half);
   }

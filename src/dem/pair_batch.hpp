@@ -3,21 +3,11 @@
 // (pair_kernel.hpp), and the wall margins of the part's slots (System::finish_forces), both kept
 // per part so that each part writes only its own.
 
-#include <cstdint>
 #include <vector>
 
-namespace screwflow::dem {
+#include "wall_margin.hpp"
 
-// What finish_forces knows of one slot's walls: at the reference point (x, y, z) (m, single
-// precision) and screw rotation step `stamp` (the low 32 bits), the cylinders (barrel, shaft) were
-// at least `cyl` and the flight at least `flight` away (m, rounded down, already less the distance
-// from the centre then to the reference point). Pure geometry, whichever particle is in the slot:
-// zeros (no margin) until first set.
-struct WallMargin {
-  float x = 0, y = 0, z = 0;
-  float cyl = 0, flight = 0;
-  std::uint32_t stamp = 0;
-};
+namespace screwflow::dem {
 
 // Touching pairs (i, j) of one thread, at most kSize: list entry k, slots i and j, separation
 // x_i - x_j (m, periodic image), radii R_i and R_j (m), v_i - v_j (m/s), R_i w_i

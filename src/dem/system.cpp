@@ -791,6 +791,12 @@ void System::restore(ByteReader& in) {
   shear_.assign(3 * cap, 0.0);
   std::copy(nb.begin(), nb.end(), nbr_.begin());
   std::copy(sh.begin(), sh.end(), shear_.begin());
+  // The wall margins are stamped with the rotation step, which the restored state may have set
+  // back: discarded (wall_margin.hpp; the margins are only a shortcut, results do not change).
+  for (PairBatch& pb : batch_) {
+    pb.wall_first = -1;
+    pb.wall.clear();
+  }
   // Cell contents only matter for the next rebuild, which recomputes them. The split follows the
   // list, as after the rebuild that made it.
   balance();

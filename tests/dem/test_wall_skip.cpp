@@ -2,12 +2,14 @@
 // wall tests) gives the same bits as running every wall test: the same system run both ways, with
 // the screw turning, the particles growing, a reorder of the storage, a change of the thread count
 // and a checkpoint save/restore along the way, ends in bit-identical positions, velocities and
-// angular velocities.
+// angular velocities. And the margin test itself on margins set by hand: its count of rotation
+// steps across the wrap of the 32-bit stamp, and the margin's bounded life that keeps it exact.
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "dem/run_steps.hpp"
 #include "dem/system.hpp"
 #include "dem/test_system.hpp"
+#include "dem/wall_margin.hpp"
 #include "screwflow/case/case_io.hpp"
 #include "screwflow/dem/dem.hpp"
 
@@ -142,4 +145,71 @@ TEST_CASE("The wall-margin skip gives the same bits as testing every wall, p/D 5
 TEST_CASE("The wall-margin skip gives the same bits as testing every wall, no shaft",
           "[dem][walls][wall_margins]") {
   run_both_ways(0.016, 0.0, 1.0);
+}
+
+namespace {
+
+// The margin test at rotation step `step` (its low 32 bits, as finish_forces stamps them): box
+// 16 mm, no rounding allowance, the flight moving flight_speed_m a rotation step.
+MarginTest margin_test_at(unsigned long long step, double flight_speed_m) {
+  return MarginTest{0.016, 0.0, flight_speed_m, static_cast<std::uint32_t>(step)};
+}
+
+// A centre whose coordinates are floats (no offset to the single-precision reference point).
+constexpr double kCentre[3] = {0.00390625, 0.0009765625, 0.0078125};
+
+}  // namespace
+
+TEST_CASE("A wall margin counts its rotation steps right across the 32-bit wrap of its stamp",
+          "[dem][walls][wall_margins]") {
+  // Flight lower bound R + 9.5 h|omega dt| at the centre, cylinders 1 m away: a sphere of radius R
+  // at the centre is excluded from every wall while n h|omega dt| < 9.5 h|omega dt|, so after 8
+  // rotation steps and not after 10 (room 1.5 and -0.5 h|omega dt|, far above the float rounding
+  // of the bound, 1e-3 * 2^-24 m).
+  const double fs = 1e-6, R = 1e-3;
+  const unsigned long long two32 = 1ull << 32;
+  for (const unsigned long long set_at : {0ull, 1000ull, two32 - 3, two32 - 1, 5 * two32 - 8}) {
+    INFO("set at rotation step " << set_at);
+    WallMargin g;
+    margin_test_at(set_at, fs).set(g, kCentre, 1.0, R + 9.5 * fs);
+    for (const unsigned long long n : {0ull, 8ull, 10ull}) {
+      INFO(n << " rotation steps later");
+      const MarginTest t = margin_test_at(set_at + n, fs);
+      CHECK(t.steps_since(g) == n);
+      CHECK(t.excludes_walls(g, kCentre, R) == (n < 9));
+    }
+  }
+}
+
+TEST_CASE("A wall margin excludes nothing after 2^31 rotation steps, so its stamp never aliases",
+          "[dem][walls][wall_margins]") {
+  // h|omega dt| = 1e-9 m and a flight bound of 10 m would last 1e10 steps, beyond the 2^32 of
+  // the stamp; it is set at most h|omega dt| 2^31 = 2.147 m, so it still excludes 2^20 steps
+  // before 2^31 (room 1.049e-3 - R > 0) and no longer at 2^31, where finish_forces tests the slot
+  // and stamps it anew. Set just before the stamp wraps.
+  const double fs = 1e-9, R = 1e-3;
+  const unsigned long long two31 = 1ull << 31, set_at = (1ull << 32) - 100;
+  WallMargin g;
+  margin_test_at(set_at, fs).set(g, kCentre, 1.0, 10.0);
+  CHECK(static_cast<double>(g.flight) <= fs * MarginTest::kLifeSteps);
+  CHECK(margin_test_at(set_at + two31 - (1u << 20), fs).excludes_walls(g, kCentre, R));
+  CHECK_FALSE(margin_test_at(set_at + two31, fs).excludes_walls(g, kCentre, R));
+  CHECK_FALSE(margin_test_at(set_at + two31 + 12345, fs).excludes_walls(g, kCentre, R));
+  // Without rotation the flight does not move: the margin holds at any step, the wrap included.
+  WallMargin still;
+  margin_test_at(set_at, 0.0).set(still, kCentre, 1.0, 10.0);
+  CHECK(still.flight == float_below(10.0));
+  for (const unsigned long long n : {0ull, two31, 3000000000ull, (1ull << 32) + 12345})
+    CHECK(margin_test_at(set_at + n, 0.0).excludes_walls(still, kCentre, R));
+  // A cylinder closer than R + |x - x_ref| excludes nothing, whatever the flight.
+  WallMargin near;
+  margin_test_at(0, fs).set(near, kCentre, 0.5 * R, 1.0);
+  CHECK_FALSE(margin_test_at(0, fs).excludes_walls(near, kCentre, R));
+  // A sphere off the reference point by more than the room is not excluded either.
+  WallMargin g2;
+  margin_test_at(0, fs).set(g2, kCentre, 2 * R, 1.0);
+  const double x_off[3] = {kCentre[0] + 0.9 * R, kCentre[1], kCentre[2]};
+  const double x_on[3] = {kCentre[0] + 1.1 * R, kCentre[1], kCentre[2]};
+  CHECK(margin_test_at(0, fs).excludes_walls(g2, x_off, R));
+  CHECK_FALSE(margin_test_at(0, fs).excludes_walls(g2, x_on, R));
 }
