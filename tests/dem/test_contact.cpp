@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <random>
+#include <vector>
 
 #include "dem/pair_kernel.hpp"
 #include "dem/system.hpp"
@@ -384,6 +387,66 @@ TEST_CASE("Pair forces cancel: total force is the wall force and axial momentum 
   CHECK(std::fabs(pz() - p0) <= 1e-12 * 40 * kMass * 0.1);
 }
 
+namespace {
+
+// a and b are the same double to the bit (-0 differs from +0, a NaN equals only itself).
+bool same_bits(double a, double b) {
+  std::uint64_t ua = 0, ub = 0;
+  std::memcpy(&ua, &a, sizeof a);
+  std::memcpy(&ub, &b, sizeof b);
+  return ua == ub;
+}
+
+// The outputs of pairs 0 .. m-1 (forces, n x f, histories) that differ in any bit between a and b.
+int differing_outputs(const PairBatch& a, const PairBatch& b, int m) {
+  int n = 0;
+  for (int q = 0; q < m; ++q)
+    for (const auto field :
+         {&PairBatch::f0, &PairBatch::f1, &PairBatch::f2, &PairBatch::t0, &PairBatch::t1,
+          &PairBatch::t2, &PairBatch::h0, &PairBatch::h1, &PairBatch::h2})
+      n += same_bits((a.*field)[q], (b.*field)[q]) ? 0 : 1;
+  return n;
+}
+
+// The gathered inputs of pairs 0 .. m-1 (radii, velocity differences, R w sums) that differ.
+int differing_gathers(const PairBatch& a, const PairBatch& b, int m) {
+  int n = 0;
+  for (int q = 0; q < m; ++q)
+    for (const auto field : {&PairBatch::ri, &PairBatch::rj, &PairBatch::dv0, &PairBatch::dv1,
+                             &PairBatch::dv2, &PairBatch::ws0, &PairBatch::ws1, &PairBatch::ws2})
+      n += same_bits((a.*field)[q], (b.*field)[q]) ? 0 : 1;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("The pair gather's AVX2 build gathers the baseline build's values to the bit",
+          "[dem][contact]") {
+  if (!pair_kernel_has_avx2()) {
+    WARN("the AVX2 build of the pair gather is not compared: "
+         << (pair_kernel_avx2_built() ? "this processor lacks AVX2"
+                                      : "this binary has no AVX2 build"));
+    return;
+  }
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int slots = 40, m = 61;
+  std::vector<double> vel(3 * slots), omg(3 * slots), rad(slots);
+  for (double& v : vel) v = 0.1 * u(rng);
+  for (double& w : omg) w = 100 * u(rng);
+  for (double& r : rad) r = kR * (1 + 0.1 * u(rng));
+  PairBatch a{};
+  for (int q = 0; q < m; ++q) {
+    a.i[q] = static_cast<int>(rng() % slots);
+    a.j[q] = static_cast<int>(rng() % slots);
+  }
+  PairBatch b = a;
+  pair_gather_baseline(a, m, vel.data(), omg.data(), rad.data(), 0.97);
+  pair_gather_avx2(b, m, vel.data(), omg.data(), rad.data(), 0.97);
+  CHECK(a.dv0[0] != 0.0);  // something was gathered
+  CHECK(differing_gathers(a, b, m) == 0);
+}
+
 TEST_CASE("The batched pair kernel gives contact_force's forces and histories to the bit",
           "[dem][contact]") {
   // Random touching pairs, half of them beyond the slip limit, through pair_kernel() and, one by
@@ -417,28 +480,28 @@ TEST_CASE("The batched pair kernel gives contact_force's forces and histories to
       b.h2[q] = hs * u(rng);
     }
     const PairBatch in = b;
-    const double mr = pair_kernel<true>(b, m, law, dt);
-    {
-      // The baseline build of the loop and the one pair_kernel() chose (AVX2 where the processor
-      // has it): the same bits.
+    // The baseline build, against contact_force() below.
+    const double mr = pair_kernel_baseline<true>(b, m, law, dt);
+    if (pair_kernel_has_avx2()) {
+      // The AVX2 build on the same pairs: every output to the bit.
       PairBatch g = in;
-      REQUIRE(pair_kernel_generic<true>(g, m, law, dt) == mr);
-      for (int q = 0; q < m; ++q) {
-        REQUIRE(g.f0[q] == b.f0[q]);
-        REQUIRE(g.f1[q] == b.f1[q]);
-        REQUIRE(g.f2[q] == b.f2[q]);
-        REQUIRE(g.t0[q] == b.t0[q]);
-        REQUIRE(g.t1[q] == b.t1[q]);
-        REQUIRE(g.t2[q] == b.t2[q]);
-        REQUIRE(g.h0[q] == b.h0[q]);
-        REQUIRE(g.h1[q] == b.h1[q]);
-        REQUIRE(g.h2[q] == b.h2[q]);
-      }
+      const double mr_avx2 = pair_kernel_avx2<true>(g, m, law, dt);
+      CHECK(same_bits(mr_avx2, mr));
+      CHECK(differing_outputs(g, b, m) == 0);
+    } else {
+      WARN("the AVX2 build of the pair kernel is not compared: "
+           << (pair_kernel_avx2_built() ? "this processor lacks AVX2"
+                                        : "this binary has no AVX2 build"));
     }
     if (mu == 0.0) {
       // The frictionless kernel on the same pairs: the same forces.
       PairBatch c = in;
-      pair_kernel<false>(c, m, law, dt);
+      pair_kernel_baseline<false>(c, m, law, dt);
+      if (pair_kernel_has_avx2()) {
+        PairBatch ca = in;
+        pair_kernel_avx2<false>(ca, m, law, dt);
+        CHECK(differing_outputs(ca, c, m) == 0);
+      }
       for (int q = 0; q < m; ++q) {
         REQUIRE(c.f0[q] == b.f0[q]);
         REQUIRE(c.t2[q] == b.t2[q]);
