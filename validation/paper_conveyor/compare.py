@@ -130,6 +130,23 @@ def fmt_rss(kb, particles):
     return f"{kb / 1024:.0f}", f"{kb * 1024 / particles:.0f}"
 
 
+def rigid_plug_at(pd, phi_deg):
+    """V_a/(omega r_b) of a rigid plug at plug angle phi_b: tan a tan phi / (tan a + tan phi), tan a = (p/d)/pi
+    (the same as validation/stiffness/compare.py)."""
+    ta = pd / math.pi
+    tp = math.tan(math.radians(phi_deg))
+    return ta * tp / (ta + tp)
+
+
+def state(reps):
+    """(phi_b, mobilised friction text, P, kappa) averaged over the replicas."""
+    phi = sum(s["phi_b_deg"] for _, s in reps) / len(reps)
+    mob = "/".join(f"{sum(s['mobilised_friction'][w] for _, s in reps) / len(reps):.2f}" for w in WALLS)
+    pressure = sum(s["mean_pressure_pa"] for _, s in reps) / len(reps)
+    kn, dp = stiffness_n_m(os.path.join(reps[0][0], "case.toml"))
+    return phi, mob, pressure, kn / (pressure * dp)
+
+
 def main():
     if len(sys.argv) != 2:
         raise SystemExit("usage: compare.py SCREWFLOW")
@@ -171,11 +188,7 @@ def main():
                               f"{s['particle_steps_per_second']:.2e}", mb, bpp))
             cost_cols = [" / ".join(str(c[i]) for c in costs) if len({c[i] for c in costs}) > 1
                          else str(costs[0][i]) for i in range(6)]
-            phi = sum(s["phi_b_deg"] for _, s in reps) / len(reps)
-            mob = "/".join(f"{sum(s['mobilised_friction'][w] for _, s in reps) / len(reps):.2f}"
-                           for w in WALLS)
-            pressure = sum(s["mean_pressure_pa"] for _, s in reps) / len(reps)
-            kn, dp = stiffness_n_m(os.path.join(reps[0][0], "case.toml"))
+            phi, mob, pressure, kappa = state(reps)
             red = replicas(reduced_dirs(k, name))
             if red:
                 rm, re, rl = va_stats(red)
@@ -184,7 +197,8 @@ def main():
                 red_txt = f"{rm:.4f} ± {re:.4f} ({rl})"
                 d_txt = f"{diff:+.4f} ± {comb:.4f} ({100 * diff / rm:+.1f} %)"
                 n_txt = f"{abs(diff) / comb:.1f}"
-                sizes.append((k, name, mean, err, label, len(reps), rm, re, rl, len(red), diff, comb))
+                sizes.append((k, name, mean, err, label, len(reps), rm, re, rl, len(red), diff, comb,
+                              state(reps), state(red)))
             else:
                 red_txt, d_txt, n_txt = "none", "", ""
             case = os.path.join(reps[0][0], "case.toml")
@@ -194,7 +208,7 @@ def main():
             seeds = ", ".join("2" if d.endswith("seed2") else "1" for d, _ in reps)
             print(f"| {name} | {seeds} | " + " | ".join(cost_cols) +
                   f" | {mean:.4f} ± {err:.4f} ({label}) | {phi:.1f} | {mob} | {pressure:.0f} | "
-                  f"{kn / (pressure * dp):.0f} | {red_txt} | {d_txt} | {n_txt} | {model_text(rigid)} | "
+                  f"{kappa:.0f} | {red_txt} | {d_txt} | {n_txt} | {model_text(rigid)} | "
                   f"{model_text(sheared)} | {100 * (sv - mean) / mean:+.1f} % |")
         if missing:
             print()
@@ -206,13 +220,28 @@ def main():
     rule = [r for r in sizes if r[0] == "1e4"]
     if not rule:
         print("Not decided: no completed k_n = 1e4 paper-conveyor dataset.")
-    for k, name, m, e, lab, n, rm, re, rl, rn, diff, comb in rule:
+    for k, name, m, e, lab, n, rm, re, rl, rn, diff, comb, _, _ in rule:
         verdict = "differs (size effect)" if abs(diff) > 2 * comb else "no difference beyond 2 se"
         print(f"- {name}: paper {m:.4f} ± {e:.4f} ({n} seed{'s' if n > 1 else ''}, {lab} se), reduced "
               f"{rm:.4f} ± {re:.4f} ({rn} seeds, {rl} se); Δ = {diff:+.4f} ± {comb:.4f} "
               f"({100 * diff / rm:+.1f} %, {abs(diff) / comb:.1f} se): **{verdict}**"
               + ("" if n > 1 else "; one paper seed, so its se is the block se, which understates the "
                  "scatter between packings"))
+
+    if sizes:
+        print()
+        print("What differs between the sizes (paper / reduced, each over its replicas): the plug angle φ_b, the "
+              "DEM's V_a over a rigid plug's at the DEM's own φ_b (rigid_plug_at; 1 = rigid kinematics), the "
+              "friction mobilised per wall, the mean pressure P and κ = k_n/(P d_p).")
+        print()
+        print("| k_n | case | V_a paper / reduced | φ_b ° | V_a / rigid plug at φ_b | mobilised μ b/s/l/t | "
+              "P (Pa) | κ |")
+        print("|---|---|---|---|---|---|---|---|")
+        for k, name, m, e, lab, n, rm, re, rl, rn, diff, comb, sp, sr in sizes:
+            pd = float(name[2:name.index("_")])
+            print(f"| {k} | {name} | {m:.4f} / {rm:.4f} | {sp[0]:.1f} / {sr[0]:.1f} | "
+                  f"{m / rigid_plug_at(pd, sp[0]):.3f} / {rm / rigid_plug_at(pd, sr[0]):.3f} | "
+                  f"{sp[1]} / {sr[1]} | {sp[2]:.0f} / {sr[2]:.0f} | {sp[3]:.0f} / {sr[3]:.0f} |")
 
 
 if __name__ == "__main__":
