@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstdio>
@@ -104,44 +105,54 @@ std::vector<unsigned char> read_checkpoint_file(const std::string& path, std::si
   if (size > max_bytes)
     bad(path, "checkpoint of " + std::to_string(size) + " bytes is larger than this case's " +
                   std::to_string(max_bytes) + " bytes at most");
-  std::vector<unsigned char> bytes(size);
-  std::size_t got = 0;
-  while (got < size) {
-    const ssize_t n = ::read(fd, bytes.data() + got, size - got);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw std::runtime_error("cannot read '" + path + "': " + std::strerror(errno));
-    if (n == 0) break;
-    got += static_cast<std::size_t>(n);
-  }
-  bytes.resize(got);
+  // Up to n bytes into p, fewer only at the end of the file.
+  auto read_into = [&](unsigned char* p, std::size_t n) {
+    std::size_t got = 0;
+    while (got < n) {
+      const ssize_t k = ::read(fd, p + got, n - got);
+      if (k < 0 && errno == EINTR) continue;
+      if (k < 0) throw std::runtime_error("cannot read '" + path + "': " + std::strerror(errno));
+      if (k == 0) break;
+      got += static_cast<std::size_t>(k);
+    }
+    return got;
+  };
 
-  if (got < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0)
+  // The frame's prefix, then the payload straight into the buffer returned (no copy, no move),
+  // then the CRC-32.
+  unsigned char head[kPrefix];
+  const std::size_t got_head = read_into(head, std::min(size, kPrefix));
+  if (got_head < 8 || std::memcmp(head, kMagic, 8) != 0)
     bad(path, "is not a screwflow dem checkpoint");
-  if (got < kPrefix + kTrailer)
-    bad(path, "checkpoint is truncated (" + std::to_string(got) + " bytes)");
+  if (got_head < kPrefix || size < kPrefix + kTrailer)
+    bad(path, "checkpoint is truncated (" + std::to_string(size) + " bytes)");
   std::uint32_t version = 0;
   std::uint64_t length = 0;
-  std::memcpy(&version, bytes.data() + 8, sizeof version);
-  std::memcpy(&length, bytes.data() + 8 + sizeof version, sizeof length);
+  std::memcpy(&version, head + 8, sizeof version);
+  std::memcpy(&length, head + 8 + sizeof version, sizeof length);
   if (version != kCheckpointVersion)
     throw InputError(path, "checkpoint version", std::to_string(version),
                      "was written by another version of screwflow dem (" +
                          std::to_string(kCheckpointVersion) + " expected)");
-  const std::size_t expected = got - kPrefix - kTrailer;
-  if (length != expected)
+  auto short_file = [&](std::size_t got) {
     bad(path, "checkpoint is truncated or corrupt (" + std::to_string(got) + " bytes; its header " +
                   "promises " + std::to_string(length) + " bytes of state, the file holds " +
-                  std::to_string(expected) + ")");
+                  std::to_string(got - kPrefix - std::min(got - kPrefix, kTrailer)) + ")");
+  };
+  if (length != size - kPrefix - kTrailer) short_file(size);
+  std::vector<unsigned char> payload(static_cast<std::size_t>(length));
+  const std::size_t got_payload = read_into(payload.data(), payload.size());
+  unsigned char tail[kTrailer];
+  const std::size_t got_tail = got_payload < payload.size() ? 0 : read_into(tail, kTrailer);
+  if (got_payload < payload.size() || got_tail < kTrailer)
+    short_file(kPrefix + got_payload + got_tail);  // the file shrank while being read
   std::uint32_t stored = 0;
-  std::memcpy(&stored, bytes.data() + got - kTrailer, sizeof stored);
-  const std::uint32_t computed = crc32(bytes.data(), got - kTrailer);
+  std::memcpy(&stored, tail, sizeof stored);
+  const std::uint32_t computed = crc32(payload.data(), payload.size(), crc32(head, kPrefix));
   if (stored != computed)
     bad(path,
         "checkpoint is corrupt (CRC-32 " + hex32(computed) + ", " + hex32(stored) + " stored)");
-  // The payload in place (no second copy of a large file).
-  bytes.resize(got - kTrailer);
-  bytes.erase(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(kPrefix));
-  return bytes;
+  return payload;
 }
 
 }  // namespace screwflow::dem

@@ -1,5 +1,6 @@
-// The checkpoint codec: CRC-32 against its published check values, framing round trip, and every
-// damaged file refused as bad input naming it.
+// The checkpoint codec: CRC-32 against its published check values, framing round trip (of bytes
+// and of a system's state several chunks long), and every damaged file refused as bad input naming
+// it.
 
 #include <catch2/catch.hpp>
 
@@ -15,6 +16,9 @@
 #include <vector>
 
 #include "dem/checkpoint.hpp"
+#include "dem/dem_cases.hpp"
+#include "dem/system.hpp"
+#include "dem/test_system.hpp"
 #include "dem/version.hpp"
 #include "scratch.hpp"
 #include "screwflow/case/case_io.hpp"
@@ -203,4 +207,44 @@ TEST_CASE("A checkpoint write that fails stops the payload at the first failed c
                     Catch::Contains("/dev/full"));
   CHECK(started == 2);   // the counting pass and the streamed one
   CHECK(finished == 1);  // the streamed pass stopped at its first array
+}
+
+TEST_CASE("A system's state of several writer chunks round-trips through a checkpoint file",
+          "[dem][checkpoint]") {
+  // A conveyor of some ten thousand particles (D_b 16 d_p, p/D 4), turned a few steps: its state
+  // is streamed to the file in several chunks and read back in one piece; restored into another
+  // system it is the same to the bit and goes on the same way.
+  ScratchDir dir("checkpoint_system");
+  const std::string path = (dir.path / "checkpoint.bin").string();
+  testing::SmallConveyor sc;
+  sc.barrel_diameter_m = 0.016;
+  sc.shaft_diameter_m = 0.0055;
+  sc.pitch_ratio = 4.0;
+  sc.speed_rad_s = 60.0;
+  const testing::TestSetup s = testing::make_test_setup(sc, "checkpoint_system.toml", 1);
+  System a = testing::make_test_system(s, 0.01);
+  a.set_rotating(true);
+  for (int q = 0; q < 10; ++q) a.step(false);
+  ByteWriter count = ByteWriter::counter();
+  a.save(count);
+  INFO(a.size() << " particles, " << count.size() << " bytes of state");
+  REQUIRE(count.size() > 3 * ByteWriter::kChunk);
+  write_checkpoint_file(path, [&](ByteWriter& w) { a.save(w); });
+  const std::vector<unsigned char> payload = read_checkpoint_file(path, std::size_t{1} << 30);
+  CHECK(payload.size() == count.size());
+  System b = testing::make_test_system(s, 0.0);  // another start, replaced by the restore
+  REQUIRE(b.state_hash() != a.state_hash());
+  ByteReader r(payload.data(), payload.size(), path);
+  b.restore(r);
+  r.expect_end();
+  CHECK(b.state_hash() == a.state_hash());
+  CHECK(b.steps() == a.steps());
+  CHECK(b.rotation_steps() == a.rotation_steps());
+  const std::uint64_t restored = a.state_hash();
+  for (int q = 0; q < 10; ++q) {
+    a.step(false);
+    b.step(false);
+  }
+  CHECK(a.state_hash() != restored);  // the particles moved on
+  CHECK(b.state_hash() == a.state_hash());
 }

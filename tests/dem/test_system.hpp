@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dem/dem_cases.hpp"
+#include "dem/fill.hpp"
 #include "dem/run_steps.hpp"
 #include "dem/system.hpp"
 #include "screwflow/case/case_io.hpp"
