@@ -90,14 +90,14 @@ std::array<int, kLocal> local_dofs(const Problem& p, int er, int ez) {
   return d;
 }
 
-// Seeded local unknowns q at a point.
 // Seeded local unknowns: the first N of q carry derivatives (N = 10 for the local law, whose
-// laws never read the fluidity entries; kQ with the fluidity field).
+// laws never read the fluidity entries; kQ with the fluidity field; 0 for the residual alone).
 template <int N>
 void seed(const double qv[kQ], Dual<N> q[kQ]) {
   for (int k = 0; k < kQ; ++k) {
     q[k] = Dual<N>(qv[k]);
-    if (k < N) q[k].d[k] = 1.0;
+    if constexpr (N > 0)
+      if (k < N) q[k].d[k] = 1.0;
   }
 }
 
@@ -286,6 +286,55 @@ Problem::Problem(Mesh mesh, double lead, const WallSpec walls[4], double lz, boo
     fix(velocity_dof(i, 0, 2), 0.0);
     fix(velocity_dof(i, nz - 1, 2), 0.0);
   }
+  build_pattern();
+}
+
+void Problem::build_pattern() {
+  // The entries assemble_with writes: every element's free rows (not fixed, not the
+  // normalisation row) against all its local dofs, a fixed dof's unit diagonal, and the
+  // normalisation row against every dof of the barrel's elements.
+  const int nl = nl_;
+  std::vector<Eigen::Triplet<double>> trip;
+  std::vector<char> barrel_dof(n_, 0);
+  for (int ez = 0; ez < mesh_.nz; ++ez)
+    for (int er = 0; er < mesh_.nr; ++er) {
+      const auto dofs = local_dofs(*this, er, ez);
+      for (int rr = 0; rr < nl; ++rr) {
+        if (fixed_[dofs[rr]] || dofs[rr] == normalisation_row()) continue;
+        for (int c = 0; c < nl; ++c) trip.emplace_back(dofs[rr], dofs[c], 1.0);
+      }
+      if (er == mesh_.nr - 1)
+        for (int c = 0; c < nl; ++c) barrel_dof[dofs[c]] = 1;
+    }
+  for (int k = 0; k < n_; ++k) {
+    if (fixed_[k]) trip.emplace_back(k, k, 1.0);
+    if (barrel_dof[k]) trip.emplace_back(normalisation_row(), k, 1.0);
+  }
+  pattern_.resize(n_, n_);
+  pattern_.setFromTriplets(trip.begin(), trip.end());
+  pattern_.makeCompressed();
+  auto slot = [&](int row, int col) {
+    const int* begin = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col];
+    const int* end = pattern_.innerIndexPtr() + pattern_.outerIndexPtr()[col + 1];
+    return static_cast<int>(std::lower_bound(begin, end, row) - pattern_.innerIndexPtr());
+  };
+  slot_.assign(static_cast<std::size_t>(mesh_.nr) * mesh_.nz * nl * nl, -1);
+  for (int ez = 0; ez < mesh_.nz; ++ez)
+    for (int er = 0; er < mesh_.nr; ++er) {
+      const auto dofs = local_dofs(*this, er, ez);
+      int* out = &slot_[static_cast<std::size_t>(ez * mesh_.nr + er) * nl * nl];
+      for (int rr = 0; rr < nl; ++rr) {
+        if (fixed_[dofs[rr]] || dofs[rr] == normalisation_row()) continue;
+        for (int c = 0; c < nl; ++c) out[rr * nl + c] = slot(dofs[rr], dofs[c]);
+      }
+    }
+  diagonal_slot_.assign(n_, -1);
+  norm_slot_.assign(n_, -1);
+  for (int k = 0; k < n_; ++k) {
+    if (fixed_[k]) diagonal_slot_[k] = slot(k, k);
+    if (barrel_dof[k]) norm_slot_[k] = slot(normalisation_row(), k);
+  }
+  std::fill(pattern_.valuePtr(), pattern_.valuePtr() + pattern_.nonZeros(), 0.0);
 }
 
 void Problem::apply_dirichlet(std::vector<double>& x) const {
@@ -308,8 +357,11 @@ void Problem::evaluate(const std::vector<double>& x, int er, int ez, double xi, 
 
 void Problem::assemble(const std::vector<double>& x, const Law& law, std::vector<double>& f,
                        Eigen::SparseMatrix<double>* jac) const {
-  // Dual numbers over the local unknowns that the problem has: 10 without the fluidity field.
-  if (nc_ == 4)
+  // Dual numbers over the local unknowns that the problem has: 10 without the fluidity field;
+  // none for the residual alone (the same arithmetic on the values).
+  if (!jac)
+    assemble_with<0>(x, law, f, nullptr);
+  else if (nc_ == 4)
     assemble_with<kQ>(x, law, f, jac);
   else
     assemble_with<kG>(x, law, f, jac);
@@ -320,11 +372,15 @@ void Problem::assemble_with(const std::vector<double>& x, const Law& law, std::v
                             Eigen::SparseMatrix<double>* jac) const {
   using QN = Dual<N>;
   f.assign(n_, 0.0);
-  std::vector<Eigen::Triplet<double>> trip;
   const int nl = nl_, nc = nc_;
-  if (jac) trip.reserve(static_cast<std::size_t>(mesh_.nr) * mesh_.nz * nl * nl + 4 * n_);
-  std::vector<double> grow(n_, 0.0);  // d g / d x, the normalisation row
-  std::vector<char> gpattern(n_, 0);
+  double* values = nullptr;  // the Jacobian's entries, in pattern_'s order
+  if (jac) {
+    if (jac->rows() != n_ || jac->cols() != n_ || jac->nonZeros() != pattern_.nonZeros() ||
+        !jac->isCompressed())
+      *jac = pattern_;
+    values = jac->valuePtr();
+    std::fill(values, values + jac->nonZeros(), 0.0);
+  }
   double g = -1.0;
 
   for (int ez = 0; ez < mesh_.nz; ++ez)
@@ -342,19 +398,35 @@ void Problem::assemble_with(const std::vector<double>& x, const Law& law, std::v
         double v;
         double d[kLocal];
       };
+      // dy/dx_c = sum_k dy/dq_k B[k][c] over the entries of B that can be nonzero (the other
+      // products are exact zeros): the value, d/dr and d/dzeta of the column's velocity component
+      // (or fluidity) at its node, the Q1 value at a pressure node.
       auto chain = [&](const QN& y, Out& o) {
         o.v = y.v;
-        if (!jac) return;
-        for (int c = 0; c < nl; ++c) {
-          double sum = 0.0;
-          for (int k = 0; k < N; ++k) sum += y.d[k] * b[k][c];
-          o.d[c] = sum;
+        if constexpr (N > 0) {
+          if (!jac) return;
+          for (int l = 0; l < 9; ++l) {
+            for (int c = 0; c < 3; ++c) {
+              const int col = nc * l + c;
+              o.d[col] =
+                  y.d[c] * b[c][col] + y.d[3 + c] * b[3 + c][col] + y.d[6 + c] * b[6 + c][col];
+            }
+            if constexpr (N > kG) {
+              const int col = nc * l + 3;
+              if (nc == 4)
+                o.d[col] = y.d[kG] * b[kG][col] + y.d[kG + 1] * b[kG + 1][col] +
+                           y.d[kG + 2] * b[kG + 2][col];
+            }
+          }
+          for (int m = 0; m < 4; ++m) o.d[9 * nc + m] = y.d[9] * b[9][9 * nc + m];
         }
       };
       auto add = [&](int row, double coef, const Out& y) {
         rl[row] += coef * y.v;
-        if (!jac) return;
-        for (int c = 0; c < nl; ++c) kl[row][c] += coef * y.d[c];
+        if constexpr (N > 0) {
+          if (!jac) return;
+          for (int c = 0; c < nl; ++c) kl[row][c] += coef * y.d[c];
+        }
       };
 
       for (int gj = 0; gj < 3; ++gj)
@@ -449,13 +521,11 @@ void Problem::assemble_with(const std::vector<double>& x, const Law& law, std::v
             // g = (1 / L_zeta) int_barrel P_n dzeta - 1.
             const double wz = kGw[gk] * s.jz / lz_;
             g += wz * fr.pn.v;
-            if (jac)
-              for (int c = 0; c < nl; ++c) {
-                double d = 0.0;
-                for (int k = 0; k < N; ++k) d += fr.pn.d[k] * b[k][c];
-                grow[dofs[c]] += wz * d;
-                gpattern[dofs[c]] = 1;
-              }
+            if (jac) {
+              Out pn;
+              chain(fr.pn, pn);
+              for (int c = 0; c < nl; ++c) values[norm_slot_[dofs[c]]] += wz * pn.d[c];
+            }
             if (wall.no_slip || wall.friction == 0.0) continue;
           }
           // F . w with w = (w_r, W, w_n): w_theta = r W - s w_n, w_z = -h W - c w_n.
@@ -470,27 +540,22 @@ void Problem::assemble_with(const std::vector<double>& x, const Law& law, std::v
         }
       }
 
+      const int* slots = &slot_[static_cast<std::size_t>(ez * mesh_.nr + er) * nl * nl];
       for (int rr = 0; rr < nl; ++rr) {
         const int gr = dofs[rr];
         if (fixed_[gr] || gr == normalisation_row()) continue;
         f[gr] += rl[rr];
         if (jac)
-          for (int c = 0; c < nl; ++c) trip.emplace_back(gr, dofs[c], kl[rr][c]);
+          for (int c = 0; c < nl; ++c) values[slots[rr * nl + c]] += kl[rr][c];
       }
     }
 
   for (int k = 0; k < n_; ++k)
     if (fixed_[k]) {
       f[k] = x[k] - fixed_value_[k];
-      if (jac) trip.emplace_back(k, k, 1.0);
+      if (jac) values[diagonal_slot_[k]] = 1.0;
     }
   f[normalisation_row()] = g;
-  if (jac) {
-    for (int k = 0; k < n_; ++k)
-      if (gpattern[k]) trip.emplace_back(normalisation_row(), k, grow[k]);
-    jac->resize(n_, n_);
-    jac->setFromTriplets(trip.begin(), trip.end());
-  }
 }
 
 Problem::WallTerms Problem::wall_terms(const std::vector<double>& x, const Law& law) const {

@@ -66,6 +66,7 @@ class Problem {
   // F(x) and, when jac != nullptr, its Jacobian (the same sparsity pattern at every call).
   void assemble(const std::vector<double>& x, const Law& law, std::vector<double>& f,
                 Eigen::SparseMatrix<double>* jac) const;
+  // With dual numbers of N derivatives (N = 0: the residual alone, the same values).
   template <int N>
   void assemble_with(const std::vector<double>& x, const Law& law, std::vector<double>& f,
                      Eigen::SparseMatrix<double>* jac) const;
@@ -103,6 +104,13 @@ class Problem {
   std::vector<char> is_p_, is_g_;
   std::vector<char> fixed_;
   std::vector<double> fixed_value_;
+  // The Jacobian's sparsity pattern (compressed, values zero) and where each entry lands in its
+  // values: slot_[(element * nl + local row) * nl + local column] (-1 for a row not assembled
+  // there: fixed or the normalisation row), diagonal_slot_[dof] for a fixed dof's unit row,
+  // norm_slot_[dof] for the normalisation row's entry in column dof (-1 where it has none).
+  Eigen::SparseMatrix<double> pattern_;
+  std::vector<int> slot_, diagonal_slot_, norm_slot_;
+  void build_pattern();
 };
 
 }  // namespace screwflow::sheared::detail

@@ -113,9 +113,108 @@ struct NewtonOutcome {
   double residual = 0.0;
 };
 
+// The Newton step J dx = -F. The fixed dofs' rows are unit rows, so dx_K = -F_K there and the free
+// dofs solve J_FF dx_F = -F_F - J_FK dx_K: sparse LU (COLAMD) of the free block, which fills a
+// third less than the full matrix (the fixed dofs' columns stay coupled in it), then iterative
+// refinement. The Jacobian's pattern is the same at every call (Problem::assemble).
+class StepSolver {
+ public:
+  explicit StepSolver(const detail::Problem& p) : fixed_(p.fixed()), index_(p.size(), -1) {
+    for (int k = 0; k < p.size(); ++k)
+      if (!fixed_[k]) {
+        index_[k] = static_cast<int>(free_.size());
+        free_.push_back(k);
+      }
+  }
+
+  // dx for jac and f; false when the free block is singular.
+  bool solve(const Eigen::SparseMatrix<double>& jac, const std::vector<double>& f,
+             Eigen::VectorXd& dx) {
+    const Eigen::Index n = jac.rows(), m = static_cast<Eigen::Index>(free_.size());
+    dx.setZero(n);
+    bool fixed_step = false;
+    for (Eigen::Index k = 0; k < n; ++k)
+      if (fixed_[k] && f[k] != 0.0) {
+        dx[k] = -f[k];
+        fixed_step = true;
+      }
+    Eigen::VectorXd coupled;
+    if (fixed_step) coupled = jac * dx;  // J_FK dx_K in the free rows
+    Eigen::VectorXd rhs(m);
+    for (Eigen::Index i = 0; i < m; ++i)
+      rhs[i] = -f[free_[i]] - (fixed_step ? coupled[free_[i]] : 0.0);
+    free_block(jac);
+    if (!analysed_) {
+      lu_.analyzePattern(block_);
+      analysed_ = true;
+    }
+    lu_.factorize(block_);
+    if (lu_.info() != Eigen::Success) return false;
+    Eigen::VectorXd y = lu_.solve(rhs);
+    if (lu_.info() != Eigen::Success || !y.allFinite()) return false;
+    refine(rhs, y);
+    for (Eigen::Index i = 0; i < m; ++i) dx[free_[i]] = y[i];
+    return true;
+  }
+
+ private:
+  // Iterative refinement with the same factors (Wilkinson): near a yield or slip transition the
+  // Jacobian is ill-conditioned and one LU solve is accurate only to about cond(J) times the
+  // round-off, which stalled Newton at residuals of 1e-7; each pass solves J c = rhs - J y for
+  // the correction c and stops when it no longer shrinks.
+  void refine(const Eigen::VectorXd& rhs, Eigen::VectorXd& y) {
+    double last = std::numeric_limits<double>::infinity();
+    for (int pass = 0; pass < 3; ++pass) {
+      const Eigen::VectorXd r = rhs - block_ * y;
+      const Eigen::VectorXd c = lu_.solve(r);
+      if (!c.allFinite()) break;
+      const double cn = c.lpNorm<Eigen::Infinity>();
+      if (!(cn < last)) break;
+      y += c;
+      last = cn;
+      if (cn <= 1e-14 * y.lpNorm<Eigen::Infinity>()) break;
+    }
+  }
+
+  // J_FF into block_: its pattern and the source of each entry at the first call (or when the
+  // pattern changes), the values at every call.
+  void free_block(const Eigen::SparseMatrix<double>& jac) {
+    if (jac.nonZeros() != pattern_nnz_) {
+      source_.clear();
+      std::vector<int> outer(1, 0), inner;
+      for (int c : free_) {
+        for (Eigen::SparseMatrix<double>::InnerIterator it(jac, c); it; ++it)
+          if (index_[it.row()] >= 0) {
+            inner.push_back(index_[it.row()]);
+            source_.push_back(static_cast<int>(&it.value() - jac.valuePtr()));
+          }
+        outer.push_back(static_cast<int>(inner.size()));
+      }
+      const Eigen::Index m = static_cast<Eigen::Index>(free_.size());
+      block_ = Eigen::SparseMatrix<double>(m, m);
+      block_.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+      std::copy(outer.begin(), outer.end(), block_.outerIndexPtr());
+      std::copy(inner.begin(), inner.end(), block_.innerIndexPtr());
+      pattern_nnz_ = jac.nonZeros();
+      analysed_ = false;
+    }
+    for (std::size_t k = 0; k < source_.size(); ++k)
+      block_.valuePtr()[k] = jac.valuePtr()[source_[k]];
+  }
+
+  const std::vector<char>& fixed_;
+  std::vector<int> index_;   // dof -> its free index (-1: fixed)
+  std::vector<int> free_;    // free index -> dof
+  std::vector<int> source_;  // block_'s entry k is jac's entry source_[k]
+  Eigen::Index pattern_nnz_ = -1;
+  Eigen::SparseMatrix<double> block_;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
+  bool analysed_ = false;
+};
+
 class Newton {
  public:
-  explicit Newton(const detail::Problem& p) : p_(p) {}
+  explicit Newton(const detail::Problem& p) : p_(p), step_(p) {}
 
   NewtonOutcome run(std::vector<double>& x, const detail::Law& law, int max_it, double tol) {
     NewtonOutcome out;
@@ -129,38 +228,10 @@ class Newton {
         out.converged = true;
         return out;
       }
-      jac.makeCompressed();
-      if (!analysed_) {
-        lu_.analyzePattern(jac);
-        analysed_ = true;
-      }
-      lu_.factorize(jac);
-      if (lu_.info() != Eigen::Success) {
+      Eigen::VectorXd dx;
+      if (!step_.solve(jac, f, dx)) {
         out.singular = true;
         return out;
-      }
-      Eigen::Map<const Eigen::VectorXd> fv(f.data(), static_cast<Eigen::Index>(f.size()));
-      Eigen::VectorXd dx = lu_.solve(-fv);
-      if (lu_.info() != Eigen::Success || !dx.allFinite()) {
-        out.singular = true;
-        return out;
-      }
-      // Iterative refinement with the same factors (Wilkinson): near a yield or slip transition
-      // the Jacobian is ill-conditioned and one LU solve is accurate only to about cond(J) times
-      // the round-off, which stalled Newton at residuals of 1e-7; each pass solves
-      // J c = -F - J dx for the correction c and stops when it no longer shrinks.
-      {
-        double last = std::numeric_limits<double>::infinity();
-        for (int pass = 0; pass < 3; ++pass) {
-          const Eigen::VectorXd rres = -fv - jac * dx;
-          const Eigen::VectorXd c = lu_.solve(rres);
-          if (!c.allFinite()) break;
-          const double cn = c.lpNorm<Eigen::Infinity>();
-          if (!(cn < last)) break;
-          dx += c;
-          last = cn;
-          if (cn <= 1e-14 * dx.lpNorm<Eigen::Infinity>()) break;
-        }
       }
       // Step limit (nonlinear laws only): no velocity moves by more than 0.5 omega r_b, no
       // pressure by more than half the largest pressure (or 0.5).
@@ -243,9 +314,8 @@ class Newton {
   }
 
   const detail::Problem& p_;
+  StepSolver step_;
   double sigma_ = 1e-3;
-  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
-  bool analysed_ = false;
 };
 
 // The rigid plug of the frictionless closed form, in the screw frame: u_t = -cos^2(a_b) rho.
@@ -569,23 +639,16 @@ Result solve(const Options& o) {
   initial_guess(problem, x);
   Newton newton(problem);
 
-  // Continuation: (1) at the strong bulk mu_0 = max(start_mu, mu_s), eps and delta together from
-  // 0.1 down to their targets; (2) the bulk friction from mu_0 down to mu_s (mu_2 scaled with it).
-  // Both march in the logarithm of the parameter; a step that fails is undone and halved, one that
-  // succeeds lets the next grow by 1.5 (at most a factor 2 in the parameter).
+  // Continuation: (1) the bulk asked for at eps = delta = 0.1, from the frictionless rigid plug;
+  // if Newton fails there, from a strong bulk mu_0 = max(start_mu, mu_s) marched down to mu_s
+  // (mu_2 scaled with it); (2) eps and delta together down to their targets. Both marches go in
+  // the logarithm of the parameter; a step that fails is undone and halved, one that succeeds lets
+  // the next grow by 1.5 (at most a factor 2 in the parameter).
   struct Stage {
     double mu_scale, eps, delta;
     double rate = 1.0;  // multiplies the inertial-number scale
   };
-  // A frictionless screw starts at the bulk asked for: the initial guess, the frictionless plug, is
-  // then close to the answer, while the march down from a strong bulk can stall where the
-  // barrel's drag switches between slip and shear in the layer next to it (p/d 5).
-  const bool frictionless_screw = o.shaft.law == WallLaw::coulomb && o.shaft.friction == 0.0 &&
-                                  o.flight.law == WallLaw::coulomb && o.flight.friction == 0.0;
-  const double mu0 = target.newtonian     ? 1.0
-                     : frictionless_screw ? o.mu_s
-                                          : std::max(o.start_mu, o.mu_s);
-  double mu_ratio = target.newtonian ? 1.0 : mu0 / o.mu_s;
+  const double strong_ratio = target.newtonian ? 1.0 : std::max(o.start_mu, o.mu_s) / o.mu_s;
   auto law_at = [&](const Stage& s) {
     detail::Law l = target;
     l.mu_s = target.mu_s * s.mu_scale;
@@ -620,34 +683,25 @@ Result solve(const Options& o) {
   const double span_e = std::max(le, ld);
   // The first solve starts from the frictionless plug, which can be far from the answer (a screw
   // with friction near sticking): it may take four times the iterations of a continuation step.
-  ok = run({mu_ratio, e0, d0}, 4 * o.max_newton_iterations);
-  if (!ok && mu_ratio > 1.0 && why.empty()) {
-    // A strong bulk cannot start a screw whose flights self-lock (mu_w tan(alpha) >= 1 near the
-    // shaft: the rigid plug sticks there); start from the bulk asked for instead.
+  // From the plug at the bulk asked for, every zero-gravity campaign case converges, in fewer
+  // Newton iterations than from the strong bulk and its march down, to the same solution; the
+  // strong bulk is the fallback (a strong bulk can stall on the way down where the barrel's drag
+  // switches between slip and shear next to it, and cannot start where the flights self-lock near
+  // the shaft, mu_w tan(alpha) >= 1: both seen at p/d 5).
+  ok = run({1.0, e0, d0}, 4 * o.max_newton_iterations);
+  if (!ok && strong_ratio > 1.0 && why != "singular Jacobian") {
     initial_guess(problem, x);
-    mu_ratio = 1.0;
-    ok = run({mu_ratio, e0, d0}, 4 * o.max_newton_iterations);
+    why.clear();
+    const double lm = std::log(strong_ratio);
+    ok = run({strong_ratio, e0, d0}, 4 * o.max_newton_iterations) &&
+         march(
+             lm,
+             [&](double t) {
+               return Stage{std::exp(t * lm), e0, d0};
+             },
+             "continuation in the bulk friction stalled");
   }
   if (!ok && why.empty()) why = "Newton did not converge at the largest regularisation";
-  if (ok && mu_ratio > 1.0) {
-    const double lm = std::log(mu_ratio);
-    ok = march(
-        lm,
-        [&](double t) {
-          return Stage{std::exp(t * lm), e0, d0};
-        },
-        "continuation in the bulk friction stalled");
-    if (!ok && why != "singular Jacobian") {
-      // The march from the strong bulk can stall where the barrel's drag switches between slip
-      // and shear in the layer next to it (a frictionless screw at large p/d, bulk weaker than
-      // the barrel): start again from the frictionless plug at the bulk asked for, which is close
-      // to the answer there.
-      initial_guess(problem, x);
-      why.clear();
-      ok = run({1.0, e0, d0}, 4 * o.max_newton_iterations);
-      if (!ok && why.empty()) why = "continuation in the bulk friction stalled";
-    }
-  }
   // The nonlocal law starts from the local solution at the largest regularisation (smoother, and
   // closer to the nonlocal one than the local solution at the target regularisation).
   const bool nonlocal = !target.newtonian && o.nonlocal_amplitude > 0;

@@ -30,7 +30,8 @@
 // Discretisation: Taylor-Hood Q2-Q1 finite elements on a structured mesh of the (r, zeta)
 // rectangle, Newton's method with a backtracking line search on the regularised problem (exact
 // Jacobian by forward-mode differentiation of the pointwise laws), continuation in eps and delta
-// and in the bulk friction from a strong bulk, the pressure scale fixed by a bordering multiplier.
+// (and in the bulk friction from a strong bulk where Newton fails at the bulk asked for), the
+// pressure scale fixed by a bordering multiplier.
 // Units: inputs in SI; results in SI and scaled by omega r_b (velocity) and the mean barrel
 // normal stress (stress).
 
@@ -114,7 +115,7 @@ struct Options {
   // (the smooth value lies below min(mu_c, f) by wall_min_width / 2 where the two are equal).
   double wall_ratio_width = 0.05;
   double wall_min_width = 0.01;
-  double start_mu = 5.0;           // continuation starts from this bulk friction (strong bulk)
+  double start_mu = 5.0;           // strong bulk of the fallback continuation (docs/sheared.md 5)
   int max_newton_iterations = 40;  // per continuation step
   int max_steps = 60;              // continuation steps in all
   // Converged when the scaled residual's max-norm is below tolerance and the last Newton step
