@@ -267,6 +267,7 @@ void System::pair_forces_impl(int tid) {
   const int* __restrict start = start_.data();
   double* __restrict shear = shear_.data();
   PairBatch& b = batch_[tid];
+  const bool avx2 = pair_kernel_has_avx2();  // the kernel's build for this processor
   // Thread 0 records into the result directly, the others into their own lists (appended after).
   std::vector<PairRecord>* rec =
       Record ? (tid == 0 ? &pair_rec_ : &thread_pair_rec_[tid]) : nullptr;
@@ -284,8 +285,13 @@ void System::pair_forces_impl(int tid) {
   };
   auto flush = [&](int m) {
     // Pass 2: the touching pairs' velocities gathered, then the contact law.
-    pair_gather(b, m, vel, omg, rad, s);
-    mr = std::max(mr, pair_kernel<Friction>(b, m, law, dt));
+    if (avx2) {
+      pair_gather_avx2(b, m, vel, omg, rad, s);
+      mr = std::max(mr, pair_kernel_avx2<Friction>(b, m, law, dt));
+    } else {
+      pair_gather_baseline(b, m, vel, omg, rad, s);
+      mr = std::max(mr, pair_kernel_baseline<Friction>(b, m, law, dt));
+    }
     // Pass 3: sums in entry order, histories back.
     for (int q = 0; q < m; ++q) {
       const int i = b.i[q], j = b.j[q];

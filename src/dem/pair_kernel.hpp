@@ -3,8 +3,7 @@
 // batch is a set of contiguous arrays, one a quantity, and the law is evaluated with no branch, so
 // that the compiler vectorises the loop (two pairs at a time on x86-64's baseline SSE2, four with
 // AVX2). The loops are compiled in pair_kernel.cpp, in two builds, each callable on its own (the
-// tests compare them); pair_kernel() and pair_gather() pick the AVX2 build where the processor
-// has it.
+// tests compare them); System::pair_forces takes the AVX2 build where the processor has it.
 
 #include "pair_batch.hpp"
 #include "screwflow/dem/contact.hpp"
@@ -35,17 +34,5 @@ template <bool Friction>
 double pair_kernel_avx2(PairBatch& b, int m, const ContactLaw& law, double dt);
 void pair_gather_avx2(PairBatch& b, int m, const double* vel, const double* omg, const double* rad,
                       double s);
-
-inline void pair_gather(PairBatch& b, int m, const double* vel, const double* omg,
-                        const double* rad, double s) {
-  if (pair_kernel_has_avx2()) return pair_gather_avx2(b, m, vel, omg, rad, s);
-  pair_gather_baseline(b, m, vel, omg, rad, s);
-}
-
-template <bool Friction>
-double pair_kernel(PairBatch& b, int m, const ContactLaw& law, double dt) {
-  if (pair_kernel_has_avx2()) return pair_kernel_avx2<Friction>(b, m, law, dt);
-  return pair_kernel_baseline<Friction>(b, m, law, dt);
-}
 
 }  // namespace screwflow::dem
