@@ -72,6 +72,15 @@ long peak_rss_kb() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::printf(
+        "usage: bench_dem [timed_steps (0: ~6e6 / N, at least 100) [skin / d_p (0.25) [sizes (3: "
+        "3k, 30k, 200k; 4 adds 1M) [first size (0) [thread counts timed (12: 1 then 2; 1: one "
+        "only; 12t2: 1, 2 forced on the team, 2 adaptive; a: alternating)]]]]]\n"
+        "Prints per case and thread count the particle-steps/s and the state hash (FNV-1a of "
+        "every position, velocity and angular velocity: equal hashes, bit-identical states).\n");
+    return 0;
+  }
   const int timed_arg = argc > 1 ? std::atoi(argv[1]) : 0;
   const double skin_d = argc > 2 ? std::atof(argv[2]) : 0.25;
   const int sizes = argc > 3 ? std::atoi(argv[3]) : 3;
