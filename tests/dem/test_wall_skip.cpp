@@ -76,14 +76,19 @@ std::size_t wall_contacts(const System& s) {
   return s.wall_records().size();
 }
 
-// A checkpoint round trip: a fresh System of the same setup restored from a's bytes.
-System saved_and_restored(const System& a, const Setup& s) {
+// a's state restored into b (a System of the same setup).
+void restore_into(System& b, const System& a) {
   ByteWriter w;
   a.save(w);
-  System b = make_system(s);
   ByteReader r(w.bytes().data(), w.bytes().size(), "wall_skip checkpoint");
   b.restore(r);
   r.expect_end();
+}
+
+// A checkpoint round trip: a fresh System of the same setup restored from a's bytes.
+System saved_and_restored(const System& a, const Setup& s) {
+  System b = make_system(s);
+  restore_into(b, a);
   return b;
 }
 
@@ -128,6 +133,17 @@ void run_both_ways(double barrel_d_m, double shaft_d_m, double pitch_ratio) {
   // The particles moved (the comparison is of a live state, not of the start).
   const System start = make_system(on);
   CHECK(first_difference(a2, start) != -1);
+  // Step 350's state restored into the systems at step 700 (the rotation step set back, their
+  // margins stamped later) goes on as it did from the fresh systems (steps 350 .. 450).
+  System a3 = saved_and_restored(a, on);
+  a3.set_threads(2);
+  advance(a3, on, 350, 450, grow);
+  restore_into(a2, a);
+  restore_into(b2, b);
+  advance(a2, on, 350, 450, grow);
+  advance(b2, off, 350, 450, grow);
+  CHECK(first_difference(a2, b2) == -1);
+  CHECK(first_difference(a2, a3) == -1);
 }
 
 }  // namespace
