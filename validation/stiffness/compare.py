@@ -120,7 +120,7 @@ def main():
           "particle and screw friction 0.5, no gravity) at p/d = 1, 3, 5 with the normal stiffness raised from the "
           "campaign's 1e4 m g / d_p to 1e5 and 1e6; k_t = 2/7 k_n, the paper's restitution 0.4855 (gamma_n grows "
           "as sqrt(k_n)), dt = t_c / 10, 1 start-up and 2 averaged turns as in the campaign. 1e4: the campaign "
-          "(seeds 1 and 2); 1e5: seeds 1 and 2; 1e6: seeds 1 and 2 at p/d 1, seed 1 at p/d 3 and 5.")
+          "(seeds 1 and 2); 1e5: seeds 1 and 2; 1e6: seeds 1 and 2.")
     print()
     print("| k_n (m g/d_p) | p/d | replicas V_a/(ω r_b) | DEM mean ± se | DEM φ_b ° | rigid plug at DEM φ_b "
           "(DEM/plug) | DEM mobilised μ barrel/shaft/leading/trailing | rigid plug (default) | sheared | "

@@ -1,6 +1,6 @@
 #!/bin/bash
 # The stiffness series: the campaign's conveyor at screw friction 0.5, zero gravity, p/d = 1, 3, 5, with
-# k_n = 1e5 m g / d_p (seeds 1 and 2) and 1e6 m g / d_p (seed 1), everything else as the campaign
+# k_n = 1e5 m g / d_p and 1e6 m g / d_p (seeds 1 and 2), everything else as the campaign
 # (validation/campaign/<name>/case.toml with [dem] normal_stiffness_mg_over_d changed; the damping keeps
 # the paper's restitution 0.4855, so gamma_n grows as sqrt(k_n), and dt = t_c / 10 shrinks as 1/sqrt(k_n)).
 # Runs one DEM after another on one thread, skipping a dataset whose summary.json exists.
@@ -21,7 +21,8 @@ cd "$top"
 if [ $# -eq 0 ]; then
   set -- k1e5/pd1_mu0.5 k1e5/pd3_mu0.5 k1e5/pd5_mu0.5 \
          k1e5/pd1_mu0.5/seed2 k1e5/pd3_mu0.5/seed2 k1e5/pd5_mu0.5/seed2 \
-         k1e6/pd1_mu0.5 k1e6/pd3_mu0.5 k1e6/pd5_mu0.5
+         k1e6/pd1_mu0.5 k1e6/pd3_mu0.5 k1e6/pd5_mu0.5 \
+         k1e6/pd1_mu0.5/seed2 k1e6/pd3_mu0.5/seed2 k1e6/pd5_mu0.5/seed2
 fi
 commit=${SCREWFLOW_COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}
 for ds in "$@"; do
