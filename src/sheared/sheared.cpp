@@ -105,7 +105,9 @@ bool march_down(std::vector<double>& state, double first_step, double max_step, 
 
 // One continuation stage: Newton with backtracking on ||F||_2 (Armijo, c = 1e-4, halving down to
 // 2^-12). Converged when ||F||_inf <= tol, or when the step's max-norm is below 10 tol with
-// ||F||_inf <= 1e3 tol (the residual then sits at round-off of the assembled rows).
+// ||F||_inf <= 1e3 tol (the residual then sits at round-off of the assembled rows). With a stall
+// window W > 0 it gives up once ||F||_2 has fallen by less than 10 % over the last W iterations
+// (for a solve that has another way to start).
 struct NewtonOutcome {
   bool converged = false;
   bool singular = false;
@@ -216,13 +218,17 @@ class Newton {
  public:
   explicit Newton(const detail::Problem& p) : p_(p), step_(p) {}
 
-  NewtonOutcome run(std::vector<double>& x, const detail::Law& law, int max_it, double tol) {
+  NewtonOutcome run(std::vector<double>& x, const detail::Law& law, int max_it, double tol,
+                    int stall_window = 0) {
     NewtonOutcome out;
     std::vector<double> f, ft, xt(x.size());
     Eigen::SparseMatrix<double> jac;
     p_.assemble(x, law, f, &jac);
     double fn = norm2(f);
+    std::vector<double> history;  // ||F||_2 before each iteration
     for (int it = 0; it < max_it; ++it) {
+      history.push_back(fn);
+      if (stall_window > 0 && it >= stall_window && fn > 0.9 * history[it - stall_window]) break;
       out.residual = max_abs(f);
       if (out.residual <= tol) {
         out.converged = true;
@@ -663,9 +669,9 @@ Result solve(const Options& o) {
   bool ok = true;
   std::string why;
   double last_residual = 0.0;
-  auto run = [&](const Stage& s, int max_it) {
+  auto run = [&](const Stage& s, int max_it, int stall_window = 0) {
     ++steps;
-    auto out = newton.run(x, law_at(s), max_it, tol);
+    auto out = newton.run(x, law_at(s), max_it, tol, stall_window);
     res.iterations += out.iterations;
     last_residual = out.residual;
     if (out.singular) why = "singular Jacobian";
@@ -687,9 +693,12 @@ Result solve(const Options& o) {
   // Newton iterations than from the strong bulk and its march down, to the same solution; the
   // strong bulk is the fallback (a strong bulk can stall on the way down where the barrel's drag
   // switches between slip and shear next to it, and cannot start where the flights self-lock near
-  // the shaft, mu_w tan(alpha) >= 1: both seen at p/d 5).
-  ok = run({1.0, e0, d0}, 4 * o.max_newton_iterations);
-  if (!ok && strong_ratio > 1.0 && why != "singular Jacobian") {
+  // the shaft, mu_w tan(alpha) >= 1: both seen at p/d 5). Where the fallback exists, a first
+  // solve that stalls (less than 10 % off ||F|| in 20 iterations) gives way to it early: at p/d
+  // 0.5 with screw friction 0.7 it crept for 160 iterations before the fallback converged.
+  const bool fallback = strong_ratio > 1.0;
+  ok = run({1.0, e0, d0}, 4 * o.max_newton_iterations, fallback ? 20 : 0);
+  if (!ok && fallback && why != "singular Jacobian") {
     initial_guess(problem, x);
     why.clear();
     const double lm = std::log(strong_ratio);
