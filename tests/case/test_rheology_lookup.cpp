@@ -236,3 +236,24 @@ TEST_CASE("TheStrainRateLawReadsItsOwnCurves", "[io][rheology]") {
             .rule()
             .find("particle_diameter") != std::string::npos);
 }
+
+TEST_CASE("TheShearedChannelNeedsAShaftAndABarrelWithFriction", "[io][rheology]") {
+  const TableDir t(kTable);
+  {
+    const auto e = error_of(kSheared, {"geometry.shaft_diameter=0"});
+    CHECK(e.key() == "geometry.shaft_diameter");
+    CHECK(e.value() == "0");
+    CHECK(e.rule().find("shaft_diameter > 0") != std::string::npos);
+  }
+  {
+    const auto e = error_of(kSheared, {"friction.barrel=0"});
+    CHECK(e.key() == "friction.barrel");
+    CHECK(e.value() == "0");
+    CHECK(e.rule().find("barrel friction > 0") != std::string::npos);
+  }
+  // The rigid plug takes both (a shaftless screw, a frictionless barrel).
+  CHECK_NOTHROW(
+      parse_case(kSheared, "x.toml", {"model.kinematics=rigid-plug", "geometry.shaft_diameter=0"}));
+  CHECK_NOTHROW(
+      parse_case(kSheared, "x.toml", {"model.kinematics=rigid-plug", "friction.barrel=0"}));
+}
