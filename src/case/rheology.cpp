@@ -410,21 +410,6 @@ void reject_wall_law_without_sheared(const CaseSpec& c, const std::string& file)
                        "a wall-layer curve applies only to model.kinematics = \"sheared\"");
 }
 
-// What the sheared model's channel needs of the case (docs/sheared.md section 1): an inner wall,
-// the shaft, for its (r, zeta) rectangle, and a barrel with friction, the flow's only drive.
-void check_sheared_channel(const CaseSpec& c, const std::string& file) {
-  if (!(c.geometry.shaft_radius_m > 0))
-    throw InputError(
-        file, "geometry.shaft_diameter", format_number(2 * c.geometry.shaft_radius_m),
-        "model.kinematics = \"sheared\" solves the channel between the shaft and the "
-        "barrel: needs shaft_diameter > 0 (a shaftless screw runs with the rigid plug or "
-        "the DEM)");
-  if (!(c.friction.barrel > 0))
-    throw InputError(file, "friction.barrel", format_number(c.friction.barrel),
-                     "model.kinematics = \"sheared\" needs barrel friction > 0: the barrel's "
-                     "friction is what drives the flow (a frictionless barrel conveys nothing)");
-}
-
 }  // namespace
 
 void resolve_bulk_rheology(CaseSpec& c) {
@@ -433,7 +418,7 @@ void resolve_bulk_rheology(CaseSpec& c) {
     reject_wall_law_without_sheared(c, file);
     return;
   }
-  check_sheared_channel(c, file);
+  validate_sheared_channel(c);
   BulkRheology& b = c.model.rheology;
   const MaterialRheology& m = c.material_rheology;
   b.present = true;

@@ -54,4 +54,20 @@ void validate_case(const CaseSpec& c) {
     bad("operation.drive_efficiency", o.drive_efficiency, "must be in (0, 1]");
 }
 
+// docs/sheared.md section 1: the sheared model's (r, zeta) rectangle has the shaft for its inner
+// wall, and the barrel's friction is the flow's only drive.
+void validate_sheared_channel(const CaseSpec& c) {
+  const std::string file = c.source.empty() ? "(case)" : c.source;
+  if (!(c.geometry.shaft_radius_m > 0))
+    throw InputError(
+        file, "geometry.shaft_diameter", fmt::format("{}", 2 * c.geometry.shaft_radius_m),
+        "model.kinematics = \"sheared\" solves the channel between the shaft and the "
+        "barrel: needs shaft_diameter > 0 (a shaftless screw runs with the rigid plug or "
+        "the DEM)");
+  if (!(c.friction.barrel > 0))
+    throw InputError(file, "friction.barrel", fmt::format("{}", c.friction.barrel),
+                     "model.kinematics = \"sheared\" needs barrel friction > 0: the barrel's "
+                     "friction is what drives the flow (a frictionless barrel conveys nothing)");
+}
+
 }  // namespace screwflow

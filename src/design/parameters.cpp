@@ -134,6 +134,7 @@ void set_parameters(CaseSpec& c, const std::vector<Assignment>& values) {
                    [](const auto& a, const auto& b) { return a.first->stage < b.first->stage; });
   for (const auto& [s, v] : todo) s->set(c, v);
   validate_case(c);
+  if (c.model.kinematics == Kinematics::sheared) validate_sheared_channel(c);
   if (!(c.geometry.flight_thickness_m < c.geometry.pitch_m))
     bad(c, "geometry.pitch", c.geometry.pitch_m, "must be larger than geometry.flight_thickness");
   if (!(c.geometry.clearance_m < c.geometry.gap_m()))

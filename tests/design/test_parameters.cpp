@@ -58,3 +58,26 @@ TEST_CASE("SweepValuesOfADecimalGridAreTheDecimalValues", "[design]") {
   CHECK(v.back() == 6.0);
   CHECK(SweepAxis{"friction.flight", 0.3, 0.3, 1}.values() == std::vector<double>{0.3});
 }
+
+TEST_CASE("ASweptShearedCaseKeepsAShaftAndBarrelFriction", "[design]") {
+  CaseSpec c = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "isotropic"), "t.toml");
+  c.model.kinematics = Kinematics::sheared;
+  try {
+    CaseSpec d = c;
+    set_parameters(d, {{"geometry.shaft_diameter", 0.0}});
+    FAIL("no InputError for a shaftless sheared case");
+  } catch (const InputError& e) {
+    CHECK(e.key() == "geometry.shaft_diameter");
+  }
+  try {
+    CaseSpec d = c;
+    set_parameters(d, {{"friction.barrel", 0.0}});
+    FAIL("no InputError for a frictionless barrel");
+  } catch (const InputError& e) {
+    CHECK(e.key() == "friction.barrel");
+  }
+  // The rigid plug takes both.
+  CaseSpec r = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "isotropic"), "t.toml");
+  CHECK_NOTHROW(set_parameters(r, {{"geometry.shaft_diameter", 0.0}}));
+  CHECK_NOTHROW(set_parameters(r, {{"friction.barrel", 0.0}}));
+}

@@ -55,4 +55,10 @@ CaseSpec parse_case(std::string_view toml_text, const std::string& source,
 // The rules a CaseSpec must satisfy (shaft < barrel, pitch > 0, ...). Throws InputError.
 void validate_case(const CaseSpec& c);
 
+// The rules of model.kinematics = "sheared" on the channel: a shaft (shaft_diameter > 0) and barrel
+// friction > 0. Throws InputError. Checked when a sheared case is read and whenever sweep or
+// optimize set a parameter of one; validate_case() does not, since the DEM and the rigid plug take
+// both.
+void validate_sheared_channel(const CaseSpec& c);
+
 }  // namespace screwflow
