@@ -12,12 +12,16 @@ the stress tensor in the local cylindrical basis, compression positive):
   d/dz = -d/dzeta, h = p / (2 pi), central differences on the map's grid),
   |gdot| = sqrt(2 D_dev : D_dev), I = |gdot| d_p / sqrt(P / rho_p),
   c = (-s : D_dev) / (|s| |D_dev|), the alignment of the shear stress with the shear (1: coaxial),
-with mu_loc = sqrt(s : s / 2) / P the same measure as the rheology's mu = |tau| / P. The core is every
+mu_loc = sqrt(s : s / 2) / P is the stress ratio of the sheared model's law (|tau| = mu(I) P with
+|tau| = sqrt(tau : tau / 2), P = tr(sigma) / 3), which takes the simple-shear cell's fitted mu(I) for
+it; the cell itself measures tau_xy / sigma_yy with I from sigma_yy, which equals mu_loc only
+without normal-stress differences (the cell's full stress tensor is not recorded, so the two are
+not compared here). This script measures; it judges nothing (no rule). The core is every
 cell more than `--wall-cells` cells (default 2, one grain of the half-grain bins) from the barrel,
 the shaft and both flights. Printed per set: the core's volume-weighted mean of mu_loc, I and c with
-their standard errors over the replicas (sd / sqrt(N)), the I that the velocities' standard errors
-alone would give (the noise floor of the differences), the 10 and 90 % quantiles of mu_loc over the
-core cells, and the rheometry's mu(I) = mu_s + (mu_2 - mu_s) / (1 + I_0 / I) at the core's mean I
+their standard errors over the replicas (sd / sqrt(N)), the I that random errors of the size of the
+velocities' standard errors alone give (the noise floor of the differences), the 10 and 90 %
+quantiles of mu_loc over the core cells, and the rheometry's mu(I) = mu_s + (mu_2 - mu_s) / (1 + I_0 / I) at the core's mean I
 (cases/rheology.toml, the entry whose stiffness matches the set's case.toml). Needs numpy.
 """
 import argparse
@@ -43,13 +47,9 @@ def grid(f, name, rs, zs):
     return g
 
 
-def cell_measures(f, lead, dp, rho, noise=False):
-    """mu_loc, I, alignment and cell volume on the (r, zeta) grid of one fields.csv; noise: I of the
-    velocities' standard errors taken as a velocity field (the size of I that sampling noise alone
-    would give)."""
-    rs, zs = np.unique(f["r_m"]), np.unique(f["zeta_m"])
-    names = ("v_r_se_m_s", "v_theta_se_m_s", "v_z_se_m_s") if noise else ("v_r_m_s", "v_theta_m_s", "v_z_m_s")
-    vr, vt, vz = (grid(f, k, rs, zs) for k in names)
+def strain_rate(vr, vt, vz, rs, zs, lead):
+    """D (r, zeta grid x 3 x 3, cylindrical basis) of a helically symmetric lab-frame velocity
+    field."""
     r = rs[:, None] * np.ones((1, len(zs)))
 
     def d_r(g):
@@ -66,22 +66,41 @@ def cell_measures(f, lead, dp, rho, noise=False):
     D[..., 0, 1] = D[..., 1, 0] = 0.5 * (d_r(vt) - vt / r - hr * d_z(vr))
     D[..., 0, 2] = D[..., 2, 0] = 0.5 * (-d_z(vr) + d_r(vz))
     D[..., 1, 2] = D[..., 2, 1] = 0.5 * (-hr * d_z(vz) - d_z(vt))
-    S = np.zeros_like(D)
+    return D
+
+
+def deviator(t):
+    return t - (np.trace(t, axis1=2, axis2=3) / 3.0)[..., None, None] * np.eye(3)
+
+
+def cell_measures(f, lead, dp, rho, draws=20):
+    """mu_loc, I, alignment, cell volume and the noise floor of I on the (r, zeta) grid of one
+    fields.csv. The noise floor: the mean over `draws` fields of independent normal errors with each
+    cell's velocity standard errors (fixed seed) of the I that such an error field alone gives."""
+    rs, zs = np.unique(f["r_m"]), np.unique(f["zeta_m"])
+    vel = [grid(f, k, rs, zs) for k in ("v_r_m_s", "v_theta_m_s", "v_z_m_s")]
+    se = [grid(f, k, rs, zs) for k in ("v_r_se_m_s", "v_theta_se_m_s", "v_z_se_m_s")]
+    S = np.zeros((len(rs), len(zs), 3, 3))
     pairs = {"rr": (0, 0), "tt": (1, 1), "zz": (2, 2), "rt": (0, 1), "rz": (0, 2), "tz": (1, 2)}
     for k, (a, b) in pairs.items():
         S[..., a, b] = S[..., b, a] = grid(f, "sigma_" + k + "_pa", rs, zs)
-    eye = np.eye(3)
     P = np.trace(S, axis1=2, axis2=3) / 3.0
-    s = S - P[..., None, None] * eye
-    Dd = D - (np.trace(D, axis1=2, axis2=3) / 3.0)[..., None, None] * eye
+    s = deviator(S)
+    Dd = deviator(strain_rate(*vel, rs, zs, lead))
     ss = np.einsum("...ij,...ij", s, s)
     dd = np.einsum("...ij,...ij", Dd, Dd)
     mu = np.sqrt(0.5 * ss) / P
-    gdot = np.sqrt(2.0 * dd)
-    inertial = gdot * dp / np.sqrt(P / rho)
+    scale = dp / np.sqrt(P / rho)
+    inertial = np.sqrt(2.0 * dd) * scale
     align = np.einsum("...ij,...ij", -s, Dd) / np.sqrt(ss * dd + 1e-300)
+    rng = np.random.default_rng(1)
+    floor = np.zeros_like(P)
+    for _ in range(draws):
+        noise = [rng.normal(0.0, 1.0, e.shape) * e for e in se]
+        Dn = deviator(strain_rate(*noise, rs, zs, lead))
+        floor += np.sqrt(2.0 * np.einsum("...ij,...ij", Dn, Dn)) * scale / draws
     vol = grid(f, "volume_m3", rs, zs)
-    return mu, inertial, align, vol
+    return mu, inertial, align, vol, floor
 
 
 def rheology_entry(case):
@@ -116,12 +135,11 @@ def main():
         per, cells, floor = [], [], []
         for rep in reps:
             f = read_fields(os.path.join(d, rep))
-            mu, inertial, align, vol = cell_measures(f, lead, dp, rho)
+            mu, inertial, align, vol, noise = cell_measures(f, lead, dp, rho)
             core = (slice(w, mu.shape[0] - w), slice(w, mu.shape[1] - w))
             v = vol[core]
             per.append([np.sum(x[core] * v) / np.sum(v) for x in (mu, inertial, align)])
             cells.extend(mu[core].ravel())
-            noise = cell_measures(f, lead, dp, rho, noise=True)[1]
             floor.append(np.sum(noise[core] * v) / np.sum(v))
         per = np.array(per)
         mean = per.mean(axis=0)
