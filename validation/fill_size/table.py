@@ -1,0 +1,68 @@
+#!/usr/bin/env python3
+"""The DEM at p/d 3, screw friction 0.5, zero gravity, against the filled channel's stiffness number.
+
+    /usr/bin/python3 validation/fill_size/table.py
+
+Reads the committed summary.json and case.toml of every p/d 3, friction 0.5 DEM dataset that varies
+one of stiffness, conveyor size or fill from the campaign's case (validation/campaign/pd3_mu0.5 and its
+seed2/, validation/stiffness/k1e5 and k1e6, validation/paper_conveyor/k1e4, validation/fill_size) and
+prints them sorted by kappa = k_n / (P d_p), P the run's mean pressure, k_n in N/m from the case
+(normal_stiffness_mg_over_d times m g / d_p, m the mass of a d_p sphere, g = 9.81 m/s^2). Replicas
+(seed2/) are averaged, with the standard error of the mean from their scatter; a single run shows its
+block standard error. Measures only; it judges nothing. Needs numpy.
+"""
+import math
+import os
+import sys
+import tomllib
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, os.path.join(TOP, "validation", "sheared"))
+from dem_files import read_summary  # noqa: E402
+
+# (label, what differs from the campaign, its replicas' directories relative to validation/)
+SETS = [
+    ("campaign", "-", ["campaign/pd3_mu0.5", "campaign/seed2/pd3_mu0.5"]),
+    ("stiffness k_n 1e5", "k_n x 10", ["stiffness/k1e5/pd3_mu0.5", "stiffness/k1e5/pd3_mu0.5/seed2"]),
+    ("stiffness k_n 1e6", "k_n x 100", ["stiffness/k1e6/pd3_mu0.5", "stiffness/k1e6/pd3_mu0.5/seed2"]),
+    ("size D_b 24 d_p", "D_b, D_s x 1.5", ["fill_size/d24/pd3_mu0.5"]),
+    ("size D_b 38 d_p", "D_b, D_s x 2.375",
+     ["paper_conveyor/k1e4/pd3_mu0.5", "paper_conveyor/k1e4/pd3_mu0.5/seed2"]),
+    ("fill 0.53", "fill 0.56 -> 0.53", ["fill_size/fill0.53/pd3_mu0.5"]),
+    ("fill 0.50", "fill 0.56 -> 0.50", ["fill_size/fill0.50/pd3_mu0.5"]),
+]
+
+
+def stiffness_n_m(case_dir):
+    with open(os.path.join(case_dir, "case.toml"), "rb") as f:
+        c = tomllib.load(f)
+    dp = c["dem"]["particle_diameter"]
+    m = c["material"]["particle_density"] * math.pi * dp ** 3 / 6.0
+    return c["dem"]["normal_stiffness_mg_over_d"] * m * 9.81 / dp, dp
+
+
+def main():
+    rows = []
+    for label, change, rels in SETS:
+        dirs = [os.path.join(TOP, "validation", r) for r in rels]
+        s = [read_summary(d) for d in dirs]
+        va = np.array([x["scaled_axial_velocity"] for x in s])
+        se = va.std(ddof=1) / math.sqrt(len(va)) if len(va) > 1 else s[0]["scaled_axial_velocity_stderr"]
+        kn, dp = stiffness_n_m(dirs[0])
+        p = np.mean([x["mean_pressure_pa"] for x in s])
+        phi = np.mean([x["phi_b_deg"] for x in s])
+        rows.append((kn / (p * dp), label, change, len(va), va.mean(), se, phi, p, s[0]["particles"]))
+    print("| kappa = k_n/(P d_p) | dataset | differs from the campaign by | runs | V_a/(omega r_b) +- se |"
+          " phi_b deg | mean P (Pa) | particles |")
+    print("|---|---|---|---|---|---|---|---|")
+    for k, label, change, n, va, se, phi, p, parts in sorted(rows):
+        kind = "replicas" if n > 1 else "block"
+        print(f"| {k:.0f} | {label} | {change} | {n} | {va:.4f} +- {se:.4f} ({kind}) | {phi:.1f} | {p:.0f} "
+              f"| {parts} |")
+
+
+if __name__ == "__main__":
+    main()
