@@ -45,7 +45,7 @@ double run(const char* label, const sheared::Options& o) {
 
 void run_case(double x, double mu, double& total) {
   char label[64];
-  std::snprintf(label, sizeof label, "p/d %.0f, screw friction %.1f", x, mu);
+  std::snprintf(label, sizeof label, "p/d %.3g, screw friction %.3g", x, mu);
   total += run(label, campaign(x, mu));
 }
 
@@ -55,11 +55,25 @@ int main(int argc, char** argv) {
   bool mesh = false;
   double one[2];
   int given = 0;
+  const char* usage =
+      "usage: bench_sheared [--mesh] [P_OVER_D SCREW_FRICTION]\n"
+      "  the 15 zero-gravity campaign cases (and with --mesh the mesh study), or the one case "
+      "given\n";
   for (int k = 1; k < argc; ++k) {
-    if (std::strcmp(argv[k], "--mesh") == 0)
+    char* end = nullptr;
+    if (std::strcmp(argv[k], "--mesh") == 0) {
       mesh = true;
-    else if (given < 2)
-      one[given++] = std::atof(argv[k]);
+    } else if (given < 2 &&
+               (one[given] = std::strtod(argv[k], &end), end != argv[k] && *end == 0)) {
+      ++given;
+    } else {
+      std::fprintf(stderr, "bench_sheared: bad argument '%s'\n%s", argv[k], usage);
+      return 2;
+    }
+  }
+  if (given == 1) {
+    std::fprintf(stderr, "bench_sheared: give both P_OVER_D and SCREW_FRICTION\n%s", usage);
+    return 2;
   }
   double total = 0.0;
   std::printf("default mesh (6 x 12 cells, grading 2), mu_s = 0.3562, mu_b = 0.5:\n");

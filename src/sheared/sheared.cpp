@@ -709,6 +709,13 @@ Result solve(const Options& o) {
                return Stage{std::exp(t * lm), e0, d0};
              },
              "continuation in the bulk friction stalled");
+    // Last resort: the plain first solve again, without the stall window, which a slow but
+    // converging first solve needs when the strong bulk cannot start or stalls on its way down.
+    if (!ok && why != "singular Jacobian") {
+      initial_guess(problem, x);
+      why.clear();
+      ok = run({1.0, e0, d0}, 4 * o.max_newton_iterations, 0);
+    }
   }
   if (!ok && why.empty()) why = "Newton did not converge at the largest regularisation";
   // The nonlocal law starts from the local solution at the largest regularisation (smoother, and
