@@ -134,7 +134,10 @@ void run_both_ways(double barrel_d_m, double shaft_d_m, double pitch_ratio) {
   const System start = make_system(on);
   CHECK(first_difference(a2, start) != -1);
   // Step 350's state restored into the systems at step 700 (the rotation step set back, their
-  // margins stamped later) goes on as it did from the fresh systems (steps 350 .. 450).
+  // margins stamped later) goes on as it did from the fresh systems (steps 350 .. 450). A guard
+  // against regressions only: a margin stamped 350 steps ahead reads as older than 2^31 steps and
+  // excludes nothing, so this passes with or without restore() discarding the margins (which
+  // matters only for a set-back of more than 2^31 steps; wall_margin's own test covers the stamps).
   System a3 = saved_and_restored(a, on);
   a3.set_threads(2);
   advance(a3, on, 350, 450, grow);
