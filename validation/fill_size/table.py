@@ -14,14 +14,13 @@ block standard error. Measures only; it judges nothing. Needs numpy.
 import math
 import os
 import sys
-import tomllib
 
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(TOP, "validation", "sheared"))
-from dem_files import read_summary  # noqa: E402
+from dem_files import read_summary, stiffness_n_m  # noqa: E402
 
 # (label, what differs from the campaign, its replicas' directories relative to validation/)
 SETS = [
@@ -36,14 +35,6 @@ SETS = [
 ]
 
 
-def stiffness_n_m(case_dir):
-    with open(os.path.join(case_dir, "case.toml"), "rb") as f:
-        c = tomllib.load(f)
-    dp = c["dem"]["particle_diameter"]
-    m = c["material"]["particle_density"] * math.pi * dp ** 3 / 6.0
-    return c["dem"]["normal_stiffness_mg_over_d"] * m * 9.81 / dp, dp
-
-
 def main():
     rows = []
     for label, change, rels in SETS:
@@ -51,7 +42,7 @@ def main():
         s = [read_summary(d) for d in dirs]
         va = np.array([x["scaled_axial_velocity"] for x in s])
         se = va.std(ddof=1) / math.sqrt(len(va)) if len(va) > 1 else s[0]["scaled_axial_velocity_stderr"]
-        kn, dp = stiffness_n_m(dirs[0])
+        kn, dp = stiffness_n_m(os.path.join(dirs[0], "case.toml"))
         p = np.mean([x["mean_pressure_pa"] for x in s])
         phi = np.mean([x["phi_b_deg"] for x in s])
         rows.append((kn / (p * dp), label, change, len(va), va.mean(), se, phi, p, s[0]["particles"]))

@@ -31,12 +31,9 @@ Mean pressure P = summary.json mean_pressure_pa; kappa = k_n / (P d_p), k_n in N
 normal_stiffness_mg_over_d times m g / d_p (m the mass of a sphere of diameter d_p at the particle density,
 g = 9.81 m/s^2).
 """
-import json
 import math
 import os
-import subprocess
 import sys
-import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -100,23 +97,6 @@ def run_txt(d):
     return out
 
 
-def stiffness_n_m(case_toml):
-    """(k_n in N/m, d_p in m) of a case (see the module's docstring)."""
-    with open(case_toml, "rb") as f:
-        c = tomllib.load(f)
-    dp = c["dem"]["particle_diameter"]
-    mass = c["material"]["particle_density"] * math.pi * dp ** 3 / 6
-    return c["dem"]["normal_stiffness_mg_over_d"] * mass * 9.81 / dp, dp
-
-
-def solve(exe, case, sets):
-    cmd = [exe, "solve", case, *sets, "--json"]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if not p.stdout.strip():
-        raise SystemExit(f"{' '.join(cmd)}: exit {p.returncode}: {p.stderr.strip()}")
-    return json.loads(p.stdout)
-
-
 def model_text(r):
     v = r["scaled_axial_velocity"]
     return f"{v:.4f}" if r["status"] == "converged" else f"{r['status']} ({v:.4f})"
@@ -143,7 +123,7 @@ def state(reps):
     phi = sum(s["phi_b_deg"] for _, s in reps) / len(reps)
     mob = "/".join(f"{sum(s['mobilised_friction'][w] for _, s in reps) / len(reps):.2f}" for w in WALLS)
     pressure = sum(s["mean_pressure_pa"] for _, s in reps) / len(reps)
-    kn, dp = stiffness_n_m(os.path.join(reps[0][0], "case.toml"))
+    kn, dp = dem_files.stiffness_n_m(os.path.join(reps[0][0], "case.toml"))
     return phi, mob, pressure, kn / (pressure * dp)
 
 
@@ -202,8 +182,8 @@ def main():
             else:
                 red_txt, d_txt, n_txt = "none", "", ""
             case = os.path.join(reps[0][0], "case.toml")
-            rigid = solve(exe, case, [])
-            sheared = solve(exe, case, ["--set", "model.kinematics=sheared"])
+            rigid = dem_files.solve(exe, case, [])
+            sheared = dem_files.solve(exe, case, ["--set", "model.kinematics=sheared"])
             sv = sheared["scaled_axial_velocity"]
             seeds = ", ".join("2" if d.endswith("seed2") else "1" for d, _ in reps)
             print(f"| {name} | {seeds} | " + " | ".join(cost_cols) +

@@ -19,12 +19,9 @@ normal_stiffness_mg_over_d changed, nothing else):
     (campaign-k1e4, -k1e5, -k1e6); the entry used is printed.
 The rule pre-registered for the campaign (max(5 %, 2 standard errors)) is applied to the sheared model.
 """
-import json
 import math
 import os
-import subprocess
 import sys
-import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -67,25 +64,6 @@ def dem_stats(reps):
     return mean, err, va, sum(phi) / len(phi), mob
 
 
-def stiffness_n_m(case_toml):
-    """(k_n in N/m, d_p in m) of a case: [dem] normal_stiffness_mg_over_d times m g / d_p, m the mass of a
-    sphere of the mean diameter d_p ([dem] particle_diameter) at [material] particle_density, g = 9.81 m/s^2
-    (the case's default gravity)."""
-    with open(case_toml, "rb") as f:
-        c = tomllib.load(f)
-    dp = c["dem"]["particle_diameter"]
-    mass = c["material"]["particle_density"] * math.pi * dp ** 3 / 6
-    return c["dem"]["normal_stiffness_mg_over_d"] * mass * 9.81 / dp, dp
-
-
-def solve(exe, case, sets):
-    cmd = [exe, "solve", case, *sets, "--json"]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if not p.stdout.strip():
-        raise SystemExit(f"{' '.join(cmd)}: exit {p.returncode}: {p.stderr.strip()}")
-    return json.loads(p.stdout)
-
-
 def rigid_plug_at(pd, phi_deg):
     """V_a/(omega r_b) of a rigid plug at plug angle phi_b: tan a tan phi / (tan a + tan phi), tan a = (p/d)/pi."""
     ta = pd / math.pi
@@ -106,8 +84,8 @@ def main():
                 missing.append(f"k{k}/pd{pd}_mu0.5")
                 continue
             case = os.path.join(reps[0][0], "case.toml")
-            rigid = solve(exe, case, [])
-            sheared = solve(exe, case, ["--set", "model.kinematics=sheared"])
+            rigid = dem_files.solve(exe, case, [])
+            sheared = dem_files.solve(exe, case, ["--set", "model.kinematics=sheared"])
             rows.append((k, pd, reps, dem_stats(reps), rigid, sheared))
 
     print("# The stiffness series: screw friction 0.5, zero gravity, k_n = 1e4, 1e5, 1e6 m g / d_p")
@@ -159,7 +137,7 @@ def main():
     print("|---|---|---|---|")
     for k, pd, reps, _, _, _ in rows:
         pressure = sum(s["mean_pressure_pa"] for _, s in reps) / len(reps)
-        kn, dp = stiffness_n_m(os.path.join(reps[0][0], "case.toml"))
+        kn, dp = dem_files.stiffness_n_m(os.path.join(reps[0][0], "case.toml"))
         print(f"| {k} | {pd} | {pressure:.0f} | {kn / (pressure * dp):.0f} |")
     print()
     print("Sheared model parameters by entry (quasi-static: the case gives no pressure in Pa, so only mu_s acts):")
