@@ -300,7 +300,7 @@ void Problem::build_pattern() {
     for (int er = 0; er < mesh_.nr; ++er) {
       const auto dofs = local_dofs(*this, er, ez);
       for (int rr = 0; rr < nl; ++rr) {
-        if (fixed_[dofs[rr]] || dofs[rr] == normalisation_row()) continue;
+        if (!assembled_row(dofs[rr])) continue;
         for (int c = 0; c < nl; ++c) trip.emplace_back(dofs[rr], dofs[c], 1.0);
       }
       if (er == mesh_.nr - 1)
@@ -324,7 +324,7 @@ void Problem::build_pattern() {
       const auto dofs = local_dofs(*this, er, ez);
       int* out = &slot_[static_cast<std::size_t>(ez * mesh_.nr + er) * nl * nl];
       for (int rr = 0; rr < nl; ++rr) {
-        if (fixed_[dofs[rr]] || dofs[rr] == normalisation_row()) continue;
+        if (!assembled_row(dofs[rr])) continue;
         for (int c = 0; c < nl; ++c) out[rr * nl + c] = slot(dofs[rr], dofs[c]);
       }
     }
@@ -543,7 +543,7 @@ void Problem::assemble_with(const std::vector<double>& x, const Law& law, std::v
       const int* slots = &slot_[static_cast<std::size_t>(ez * mesh_.nr + er) * nl * nl];
       for (int rr = 0; rr < nl; ++rr) {
         const int gr = dofs[rr];
-        if (fixed_[gr] || gr == normalisation_row()) continue;
+        if (!assembled_row(gr)) continue;
         f[gr] += rl[rr];
         if (jac)
           for (int c = 0; c < nl; ++c) values[slots[rr * nl + c]] += kl[rr][c];

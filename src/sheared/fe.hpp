@@ -111,6 +111,8 @@ class Problem {
   Eigen::SparseMatrix<double> pattern_;
   std::vector<int> slot_, diagonal_slot_, norm_slot_;
   void build_pattern();
+  // Whether the element loop assembles row dof: not a fixed dof's unit row, not the normalisation.
+  bool assembled_row(int dof) const { return !fixed_[dof] && dof != normalisation_row(); }
 };
 
 }  // namespace screwflow::sheared::detail

@@ -108,6 +108,10 @@ bool march_down(std::vector<double>& state, double first_step, double max_step, 
 // ||F||_inf <= 1e3 tol (the residual then sits at round-off of the assembled rows). With a stall
 // window W > 0 it gives up once ||F||_2 has fallen by less than 10 % over the last W iterations
 // (for a solve that has another way to start).
+// The message of a singular Newton system, which also decides the status (failed, not
+// not_converged) and whether another start is worth trying.
+constexpr const char* kSingularJacobian = "singular Jacobian";
+
 struct NewtonOutcome {
   bool converged = false;
   bool singular = false;
@@ -674,7 +678,7 @@ Result solve(const Options& o) {
     auto out = newton.run(x, law_at(s), max_it, tol, stall_window);
     res.iterations += out.iterations;
     last_residual = out.residual;
-    if (out.singular) why = "singular Jacobian";
+    if (out.singular) why = kSingularJacobian;
     return out.converged;
   };
   // March s from 1 down to 0 with stage(s); stage(1) must have been solved (or be solvable).
@@ -698,7 +702,7 @@ Result solve(const Options& o) {
   // 0.5 with screw friction 0.7 it crept for 160 iterations before the fallback converged.
   const bool fallback = strong_ratio > 1.0;
   ok = run({1.0, e0, d0}, 4 * o.max_newton_iterations, fallback ? 20 : 0);
-  if (!ok && fallback && why != "singular Jacobian") {
+  if (!ok && fallback && why != kSingularJacobian) {
     initial_guess(problem, x);
     why.clear();
     const double lm = std::log(strong_ratio);
@@ -711,7 +715,7 @@ Result solve(const Options& o) {
              "continuation in the bulk friction stalled");
     // Last resort: the plain first solve again, without the stall window, which a slow but
     // converging first solve needs when the strong bulk cannot start or stalls on its way down.
-    if (!ok && why != "singular Jacobian") {
+    if (!ok && why != kSingularJacobian) {
       initial_guess(problem, x);
       why.clear();
       ok = run({1.0, e0, d0}, 4 * o.max_newton_iterations, 0);
@@ -776,7 +780,7 @@ Result solve(const Options& o) {
       auto out = fn.run(xg, l, max_it, tol);
       res.iterations += out.iterations;
       last_residual = out.residual;
-      if (out.singular) why = "singular Jacobian";
+      if (out.singular) why = kSingularJacobian;
       return out.converged;
     };
     // March t from 1 down to 0 with solve_at(t) on the nonlocal problem.
@@ -786,7 +790,7 @@ Result solve(const Options& o) {
     // At the largest regularisation (e0, d0) first, where the coupled problem is smooth; A from A / 8
     // if the full amplitude does not start; then eps and delta down to their targets.
     ok = run_nl(1.0, e0, d0, 4 * o.max_newton_iterations);
-    if (!ok && why != "singular Jacobian") {
+    if (!ok && why != kSingularJacobian) {
       why.clear();
       xg = start;
       const double span_a = std::log(8.0);
@@ -861,7 +865,7 @@ Result solve(const Options& o) {
     msg << "converged in " << res.iterations << " Newton iterations over " << steps
         << " continuation steps, residual " << last_residual;
   } else {
-    res.status = why == "singular Jacobian" ? Status::failed : Status::not_converged;
+    res.status = why == kSingularJacobian ? Status::failed : Status::not_converged;
     msg << why << " (after " << res.iterations << " Newton iterations, " << steps
         << " continuation steps, residual " << last_residual << ")";
   }

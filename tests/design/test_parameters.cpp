@@ -1,5 +1,7 @@
 // Case keys set on a CaseSpec: the pitch / pitch-ratio pair, ordering of geometry, bad input.
 
+#include <string>
+
 #include <catch2/catch.hpp>
 
 #include "design/design_cases.hpp"
@@ -59,23 +61,25 @@ TEST_CASE("SweepValuesOfADecimalGridAreTheDecimalValues", "[design]") {
   CHECK(SweepAxis{"friction.flight", 0.3, 0.3, 1}.values() == std::vector<double>{0.3});
 }
 
+namespace {
+
+// The key of the InputError that setting key = v on a copy of c raises ("" when none is raised).
+std::string refused_key(CaseSpec c, const std::string& key, double v) {
+  try {
+    set_parameters(c, {{key, v}});
+  } catch (const InputError& e) {
+    return e.key();
+  }
+  return "";
+}
+
+}  // namespace
+
 TEST_CASE("ASweptShearedCaseKeepsAShaftAndBarrelFriction", "[design]") {
   CaseSpec c = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "isotropic"), "t.toml");
   c.model.kinematics = Kinematics::sheared;
-  try {
-    CaseSpec d = c;
-    set_parameters(d, {{"geometry.shaft_diameter", 0.0}});
-    FAIL("no InputError for a shaftless sheared case");
-  } catch (const InputError& e) {
-    CHECK(e.key() == "geometry.shaft_diameter");
-  }
-  try {
-    CaseSpec d = c;
-    set_parameters(d, {{"friction.barrel", 0.0}});
-    FAIL("no InputError for a frictionless barrel");
-  } catch (const InputError& e) {
-    CHECK(e.key() == "friction.barrel");
-  }
+  CHECK(refused_key(c, "geometry.shaft_diameter", 0.0) == "geometry.shaft_diameter");
+  CHECK(refused_key(c, "friction.barrel", 0.0) == "friction.barrel");
   // The rigid plug takes both.
   CaseSpec r = parse_case(testing::conveyor_case(0.5, 0.3, 0.3, "isotropic"), "t.toml");
   CHECK_NOTHROW(set_parameters(r, {{"geometry.shaft_diameter", 0.0}}));
