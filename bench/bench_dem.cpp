@@ -9,7 +9,8 @@
 // on 1 thread and then as many on 2 threads. Prints, per configuration: particle-steps/s of wall
 // time, per core (wall rate / threads), per CPU-second of the process (all threads, spinning
 // included: on a loaded machine the rate of the core the thread got), neighbour-list entries and
-// rebuilds, the arrays' bytes per particle (System::memory_bytes) and the peak RSS.
+// rebuilds, the arrays' bytes per particle (System::memory_bytes) and the peak RSS, and on a second
+// line the wall time per particle-step of each phase of the step (System::phase_seconds).
 // With more than one thread a step runs on the team or on one thread as timing says (TeamMode::
 // adaptive, the default); "solo %" is the share of the chooser's decisions (one after each
 // probe) that chose one thread. A thread
@@ -172,6 +173,7 @@ int main(int argc, char** argv) {
       t.set_threads(threads);
       t.set_team_mode(forced ? TeamMode::team : TeamMode::adaptive);
       const long long r0 = t.rebuilds();
+      t.reset_phase_seconds();
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = cpu_seconds();
       for (int q = 0; q < timed; ++q) t.step(false);
@@ -193,6 +195,13 @@ int main(int argc, char** argv) {
           static_cast<double>(t.list_entries()) / t.size(), t.rebuilds() - r0,
           static_cast<double>(t.memory_bytes()) / t.size(), peak_rss_kb() / 1024.0, solo.c_str(),
           static_cast<unsigned long long>(t.state_hash()));
+      // Where thread 0's time went, ns of wall time per particle-step (with a team, thread 0's
+      // share including its waits at the barriers).
+      const PhaseSeconds& ph = t.phase_seconds();
+      std::printf(
+          "  phases ns/particle-step: kick+drift %.1f  list %.1f  pairs %.1f  finish %.1f\n",
+          1e9 * ph.kick_drift / work, 1e9 * ph.list / work, 1e9 * ph.pairs / work,
+          1e9 * ph.finish / work);
       std::fflush(stdout);
     }
   }

@@ -592,7 +592,16 @@ void System::emit_list(int part) {
 }
 
 void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool record, bool solo) {
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point& from) {
+    const Clock::time_point now = Clock::now();
+    const double s = std::chrono::duration<double>(now - from).count();
+    from = now;
+    return s;
+  };
+  Clock::time_point at = tid == 0 ? Clock::now() : Clock::time_point();
   parts(tid, T, solo, [&](int part) { kick_drift_part(part, kick_drift); });
+  if (tid == 0) phase_.kick_drift += since(at);
   bool rebuild = force_rebuild;
   if (!rebuild) {
     // Every thread reaches the same decision from the same numbers.
@@ -605,12 +614,18 @@ void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool reco
     rebuild = 2.0 * std::sqrt(max2) + 2.0 * round + 2.0 * growth >= cfg_.skin_m;
   }
   if (rebuild) build_list(tid, T, solo);
+  if (tid == 0) phase_.list += since(at);
   parts(tid, T, solo, [&](int part) { pair_forces(part, record); });
+  if (tid == 0) phase_.pairs += since(at);
   // The closing phase: the team's barrier is the dispatch's own (Team::run).
   if (solo) {
-    for (int t = 0; t < T; ++t) finish_forces(t, T, kick_drift, record);
+    for (int q = 0; q < T; ++q) finish_forces(q, T, kick_drift, record);
   } else {
     finish_forces(tid, T, kick_drift, record);
+  }
+  if (tid == 0) {
+    phase_.finish += since(at);
+    ++phase_.steps;
   }
 }
 

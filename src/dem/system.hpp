@@ -90,6 +90,14 @@ struct PairRecord {
   double f[3] = {0, 0, 0};
 };
 
+// Wall-clock seconds the calling thread (thread 0) spent in each phase of the steps since the last
+// reset (with a team, thread 0's share including its waits at the barriers): kick and drift, list
+// rebuilds, pair forces, and the closing phase (buffers summed, walls, gravity, second half kick).
+struct PhaseSeconds {
+  double kick_drift = 0, list = 0, pairs = 0, finish = 0;
+  long long steps = 0;
+};
+
 struct StepDiagnostics {
   double max_overlap_ratio =
       0;                  // max overlap / diameter of the smaller body, last force evaluation
@@ -150,6 +158,8 @@ class System {
   }
 
   StepDiagnostics diagnostics() const { return diag_; }
+  const PhaseSeconds& phase_seconds() const { return phase_; }
+  void reset_phase_seconds() { phase_ = PhaseSeconds(); }
   // Changes the thread count (results are then those of the new count). Allocates.
   void set_threads(int threads);
   int threads() const { return threads_; }
@@ -293,6 +303,7 @@ class System {
   };
   TeamSlot team_;
   StepDiagnostics diag_;
+  PhaseSeconds phase_;
 };
 
 }  // namespace screwflow::dem
