@@ -457,33 +457,54 @@ void System::build_list(int tid, int T, bool solo) {
   const double* __restrict pos = pos_.data();
   const double* __restrict rad = base_radius_.data();
   const double sc = scale_;
-  // Visits the 27 cells around i in a fixed order, calling emit(j) for each j > i within reach.
-  auto visit = [&](int i, auto&& emit) {
+  const int* __restrict cell_start = cell_start_.data();
+  const int* __restrict cell_items = cell_items_.data();
+  const int* __restrict cell_of = particle_cell_.data();
+  const int nx = nx_, ny = ny_, nz = nz_;
+  // The partners j > i within reach of slot i, appended to pl.nbr from m on (returns the new m):
+  // the 27 cells around i visited in a fixed order; the cells jx0 .. jx1 of a row are contiguous in
+  // cell_items_, so a row is one range. The array grows before a slot, by the slot's candidates,
+  // so that the loop writes every candidate at m and advances m only for a partner (no branch).
+  auto find_partners = [&](int i, PartList& pl, std::size_t m) {
     const double* xi = &pos[3 * static_cast<std::size_t>(i)];
+    const double xi0 = xi[0], xi1 = xi[1], xi2 = xi[2];
     const double ri = rad[i] * sc;
-    const int c = particle_cell_[i];
-    const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
+    const int c = cell_of[i];
+    const int ix = c % nx, iy = (c / nx) % ny, iz = c / (nx * ny);
+    const int jx0 = std::max(ix - 1, 0), jx1 = std::min(ix + 1, nx - 1);
+    const int jy0 = std::max(iy - 1, 0), jy1 = std::min(iy + 1, ny - 1);
+    int lo[9], hi[9], rows = 0;
+    std::size_t candidates = 0;
     for (int dz = -1; dz <= 1; ++dz) {
-      const int jz = (iz + dz + nz_) % nz_;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int jy = iy + dy;
-        if (jy < 0 || jy >= ny_) continue;
-        const int jx0 = std::max(ix - 1, 0), jx1 = std::min(ix + 1, nx_ - 1);
-        const int row = (jz * ny_ + jy) * nx_;
-        // Cells jx0 .. jx1 of a row are contiguous in cell_items_.
-        for (int q = cell_start_[row + jx0], qe = cell_start_[row + jx1 + 1]; q < qe; ++q) {
-          const int j = cell_items_[q];
-          if (j <= i) continue;
-          const double* xj = &pos[3 * static_cast<std::size_t>(j)];
-          const double ddx = xi[0] - xj[0], ddy = xi[1] - xj[1];
-          double ddz = xi[2] - xj[2];
-          if (ddz > halfp) ddz -= p;
-          if (ddz < -halfp) ddz += p;
-          const double reach = ri + rad[j] * sc + skin;
-          if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) emit(j);
-        }
+      const int jz = (iz + dz + nz) % nz;
+      for (int jy = jy0; jy <= jy1; ++jy) {
+        const int row = (jz * ny + jy) * nx;
+        lo[rows] = cell_start[row + jx0];
+        hi[rows] = cell_start[row + jx1 + 1];
+        candidates += static_cast<std::size_t>(hi[rows] - lo[rows]);
+        ++rows;
       }
     }
+    if (m + candidates > pl.nbr.size()) {
+      const std::size_t need = m + candidates;
+      pl.nbr.reserve(need + need / 8 + 64);
+      pl.nbr.resize(need + need / 8 + 64);
+    }
+    int* __restrict nb = pl.nbr.data();
+    for (int r = 0; r < rows; ++r) {
+      for (int q = lo[r]; q < hi[r]; ++q) {
+        const int j = cell_items[q];
+        const double* xj = &pos[3 * static_cast<std::size_t>(j)];
+        const double ddx = xi0 - xj[0], ddy = xi1 - xj[1];
+        double ddz = xi2 - xj[2];
+        ddz = ddz > halfp ? ddz - p : ddz;
+        ddz = ddz < -halfp ? ddz + p : ddz;
+        const double reach = ri + rad[j] * sc + skin;
+        nb[m] = j;
+        m += (j > i) & (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach);
+      }
+    }
+    return m;
   };
   parts(tid, T, solo, [&](int part) {
     PartList& pl = part_list_[static_cast<std::size_t>(part)];
@@ -508,15 +529,8 @@ void System::build_list(int tid, int T, bool solo) {
       }
     }
     std::size_t m = 0;
-    int* nb = pl.nbr.data();
     for (int i = i0; i < i1; ++i) {
-      visit(i, [&](int j) {
-        if (m == pl.nbr.size()) {
-          grow(pl.nbr);
-          nb = pl.nbr.data();
-        }
-        nb[m++] = j;
-      });
+      m = find_partners(i, pl, m);
       list_end_[i] = static_cast<int>(m);
     }
     pl.entries = static_cast<int>(m);
