@@ -12,6 +12,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -109,7 +110,8 @@ void check_options(const RheometryArgs& a) {
     if (!(i > 0 && i <= 1)) bad(fmt::format("--points: {} must be in (0, 1]", i));
   for (double i : a.wall_points)
     if (!(i > 0 && i <= 1)) bad(fmt::format("--wall-points: {} must be in (0, 1]", i));
-  if (!(a.pressure >= 0)) bad(fmt::format("--pressure = {}: must be >= 0", a.pressure));
+  if (!(a.pressure >= 0 && std::isfinite(a.pressure)))
+    bad(fmt::format("--pressure = {}: must be a finite number >= 0", a.pressure));
   for (double kr : a.lateral_ratios)
     if (!(kr >= 0.1 && kr <= 10))
       bad(fmt::format("--wall-lateral-ratios: {} must be in [0.1, 10]", kr));
@@ -144,6 +146,15 @@ NormalStresses normal_stresses(const RheometryArgs& a, const CaseSpec& c,
   p.wall = a.wall_stiffness_number > 0
                ? k.normal_stiffness_n_m / (c.dem.particle_diameter_m * a.wall_stiffness_number)
                : p.bulk;
+  // The same range of stiffness numbers as --wall-stiffness-number: outside it the overlaps are
+  // not small against a diameter (kappa < 10) or the cell takes millions of steps per strain.
+  const double kappa = k.normal_stiffness_n_m / (c.dem.particle_diameter_m * p.bulk);
+  if (a.pressure > 0 && !(kappa >= 10 && kappa <= 1e7))
+    throw UsageError(fmt::format(
+        "--pressure = {} Pa: its stiffness number k_n / (P d_p) = {:.4g} must be in [10, 1e7] "
+        "(P in [{:.4g}, {:.4g}] Pa for these particles)",
+        a.pressure, kappa, k.normal_stiffness_n_m / (c.dem.particle_diameter_m * 1e7),
+        k.normal_stiffness_n_m / (c.dem.particle_diameter_m * 10)));
   return p;
 }
 
@@ -285,13 +296,14 @@ CellsRun run_cells(const RheometryArgs& a, const CaseSpec& c, const NormalStress
   run.total = static_cast<int>(todo.size());
   bool interrupted = false;
   std::string write_error;
+  std::exception_ptr cell_error;  // the first exception of a cell: none may leave the parallel loop
+  std::atomic<bool> cell_failed{false};
   const bool quiet_run = a.quiet || quiet();
   if (!quiet_run)
     std::fprintf(stderr, "rheometry: %d cells to run (%zu done), P = %.4g Pa, %d thread(s)\n",
                  run.total, rows.size(), p.bulk, a.threads);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(a.threads)
-  for (int q = 0; q < run.total; ++q) {
-    if (stop_now()) continue;
+  // One cell: run it, then record its row and rewrite points.csv (one thread at a time).
+  auto run_cell = [&](int q) {
     rheometry::Row w = todo[q];
     rheometry::CellOptions o = cell_options(a, p, w);
     if (!quiet_run && a.threads == 1)
@@ -320,8 +332,20 @@ CellsRun run_cells(const RheometryArgs& a, const CaseSpec& c, const NormalStress
         if (!quiet_run) print_cell(w, run.finished, run.total);
       }
     }
+  };
+#pragma omp parallel for schedule(dynamic, 1) num_threads(a.threads)
+  for (int q = 0; q < run.total; ++q) {
+    if (stop_now() || cell_failed) continue;
+    try {
+      run_cell(q);
+    } catch (...) {
+#pragma omp critical(rheometry_rows)
+      if (!cell_error) cell_error = std::current_exception();
+      cell_failed = true;
+    }
   }
   set_interrupt_polling(false);
+  if (cell_error) std::rethrow_exception(cell_error);
   if (!write_error.empty()) throw std::runtime_error(write_error);
   run.interrupted = interrupted || stop_now();
   return run;

@@ -83,6 +83,7 @@ TEST_CASE("screwflow rheometry rejects bad input with status 2", "[rheometry][cl
   const auto dir = scratch_dir("rheometry_bad");
   for (const std::string bad :
        {" --points 0,0.1", " --points 2", " --replicas 0", " --threads 0", " --pressure -1",
+        " --pressure inf", " --pressure nan", " --pressure 1e300", " --pressure 1e-9",
         " --set dem.particle_friction=-1", " --particles 5", " --wall-lateral-ratios 0.05",
         " --wall-lateral-ratios 1,11", " --wall-lateral-direction diagonal",
         " --wall-stiffness-number 1", " --wall-lateral-rate-cap 0", " --no-bulk --no-wall"}) {
