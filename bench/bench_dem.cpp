@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
     const CaseSpec c = bench_case(g);
     const ContactParameters k = contact_parameters(c);
     const WallGeometry w = wall_geometry(c.geometry);
-    const FillPlan plan = plan_fill(c, w);
+    FillPlan plan = plan_fill(c, w);
     SystemConfig cfg;
     cfg.walls = w;
     cfg.omega_rad_s = c.operation.speed_rad_s;
@@ -115,10 +115,13 @@ int main(int argc, char** argv) {
     cfg.max_radius_m = 0.5 * plan.max_diameter_m;
     cfg.threads = 2;  // the fill on both cores
     System s(cfg);
+    s.reserve(static_cast<int>(plan.x.size()));
     for (std::size_t i = 0; i < plan.x.size(); ++i) {
       const double d = plan.diameter_m[i];
       s.add_particle(plan.x[i], plan.y[i], plan.z[i], 0.5 * d, 2500 * kPi * d * d * d / 6);
     }
+    // As run_dem(): the plan's arrays freed once the particles are in.
+    for (auto* v : {&plan.x, &plan.y, &plan.z, &plan.diameter_m}) std::vector<double>().swap(*v);
     s.set_radius_scale(plan.start_scale);
     s.prepare();
     const bool big = s.size() > 100000;

@@ -104,6 +104,7 @@ void add_particles(System& sys, const CaseSpec& c, const ContactParameters& k,
   const double rho = c.material.particle_density_kg_m3;
   Rng vrng(c.dem.seed ^ 0xD1B54A32D192ED03ull);
   const double v_jitter = 1e-3 * c.dem.particle_diameter_m / k.contact_time_s;
+  sys.reserve(static_cast<int>(plan.x.size()));
   for (std::size_t i = 0; i < plan.x.size(); ++i) {
     const double dd = plan.diameter_m[i];
     const int id =
@@ -362,7 +363,7 @@ DemResult run_dem(const CaseSpec& c, const RunOptions& opt) {
   if (g.pitch_m < g.flight_thickness_m + 3.0 * c.dem.particle_diameter_m)
     throw InputError(c.source, "geometry.pitch", std::to_string(g.pitch_m),
                      "must exceed the flight thickness plus 3 particle diameters for the DEM");
-  const FillPlan plan = plan_fill(c, w);
+  FillPlan plan = plan_fill(c, w);
   Measurement meas(g, measure_options(c, sch, omega));
 
   // Resume: the checkpoint is read and checked in full (framing, CRC-32, case, thread count) before
@@ -394,6 +395,9 @@ DemResult run_dem(const CaseSpec& c, const RunOptions& opt) {
 
   System sys(run_detail::system_config(c, k, w, plan, omega, dt, threads));
   add_particles(sys, c, k, plan);
+  // The plan's positions and sizes are in the system now: freed (32 bytes a particle) before the
+  // list is built; its scalars stay.
+  for (auto* v : {&plan.x, &plan.y, &plan.z, &plan.diameter_m}) std::vector<double>().swap(*v);
   sys.prepare();
   if (ck.reader) run_detail::restore_run_state(ck, sys, meas);
 

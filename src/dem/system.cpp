@@ -31,17 +31,22 @@ inline void cpu_relax() {
 constexpr auto kSpin = std::chrono::microseconds(40);
 
 // Sizes v for m values: an eighth above when it grows, trimmed (trim) when a quarter above. The
-// old contents are not kept.
+// old contents are not kept: the old array is freed before the new one is made, so that the two
+// are never held at once (the peak memory of a growing list).
 template <class V>
 void fit(V& v, std::size_t m, bool trim) {
   if (v.size() >= m && !(trim && v.size() > m + m / 4 + 64)) return;
+  V().swap(v);
   V(m + m / 8 + 64).swap(v);
 }
 
-// Sizes w for n values a slot of v (the histories beside their partners), contents not kept.
+// Sizes w for n values a slot of v (the histories beside their partners), contents not kept (the
+// old array freed first, as fit()).
 template <class V, class W>
 void fit_beside(const V& v, W& w, std::size_t n) {
-  if (w.size() != n * v.size()) W(n * v.size()).swap(w);
+  if (w.size() == n * v.size()) return;
+  W().swap(w);
+  W(n * v.size()).swap(w);
 }
 
 // Grows v by an eighth (at least 64), keeping its contents (reserve first: resize alone may
@@ -160,6 +165,17 @@ System::System(const SystemConfig& c) : cfg_(c) {
 void System::TeamSlot::reset(Team* t) {
   delete team_;
   team_ = t;
+}
+
+void System::reserve(int n) {
+  if (prepared_) throw std::logic_error("System::reserve after prepare()");
+  const std::size_t m = static_cast<std::size_t>(std::max(n, 0));
+  for (auto* v : {&pos_, &vel_, &omg_}) v->reserve(3 * m);
+  for (auto* v : {&force_, &wall_shear_}) v->reserve(6 * m);
+  base_radius_.reserve(m);
+  mass_.reserve(m);
+  id_.reserve(m);
+  slot_.reserve(m);
 }
 
 int System::add_particle(double x, double y, double z, double radius_m, double mass_kg) {
@@ -305,8 +321,11 @@ void System::balance() {
     range_[t] = lo;
     const std::size_t need = 6 * static_cast<std::size_t>(n_ - lo);
     std::vector<double>& buf = thread_buf_[t];
-    if (buf.size() < need || (trim && buf.size() > need + need / 4 + 64))
-      std::vector<double>(need + (buf.size() < need ? need / 8 : 0), 0.0).swap(buf);
+    if (buf.size() < need || (trim && buf.size() > need + need / 4 + 64)) {
+      const std::size_t size = need + (buf.size() < need ? need / 8 : 0);
+      std::vector<double>().swap(buf);  // zeros either way: the old one freed first
+      std::vector<double>(size, 0.0).swap(buf);
+    }
   }
 }
 
@@ -337,8 +356,7 @@ void System::build_cells() {
 // list's nonzero histories (into carry_*, by the new slots; the list itself is rebuilt next).
 void System::sort_slots() {
   // Cells by the current positions, keys by cell; slots ordered by (key, old slot), so ties keep
-  // their order (deterministic). The buffers are members: a reorder allocates nothing once they
-  // have their size.
+  // their order (deterministic). The buffers are members, made here and freed at the end.
   const std::size_t n = static_cast<std::size_t>(n_);
   sort_key_.resize(n);
   sort_order_.resize(n);
@@ -432,6 +450,11 @@ void System::sort_slots() {
     }
   }
   sort_step_ = steps_;
+  // The reorder's buffers are freed (16 bytes a particle, made again at the next reorder, every
+  // kSortEvery steps or more): the list rebuild that follows, the memory's peak, runs without them.
+  std::vector<std::uint64_t>().swap(sort_key_);
+  std::vector<int>().swap(sort_order_);
+  std::vector<int>().swap(sort_new_);
 }
 
 // The list rebuild in three phases (parts(): a barrier after each): (1) part 0 reorders the slots

@@ -33,8 +33,9 @@
 // the neighbour list, the carried histories or a part's partner array outgrow their capacity (they
 // grow to an eighth above their size), when the work split moves a part's range (its thread buffer
 // and wall margins follow it), or when the storage is reordered (then the list and the carried
-// histories are trimmed if more than a quarter above their size: after the fill's peak); a
-// recording step allocates when it holds more contacts than any before.
+// histories are trimmed if more than a quarter above their size: after the fill's peak; the
+// reorder's own buffers, 16 bytes a particle, are made for it and freed after it); a recording
+// step allocates when it holds more contacts than any before.
 
 #include <cstddef>
 #include <cstdint>
@@ -114,7 +115,9 @@ class System {
   System(const System& o) = default;
   System& operator=(const System& o) = default;
 
-  // Setup (before prepare()).
+  // Setup (before prepare()). reserve(n) makes room for n particles (optional: without it the
+  // arrays grow by insertion, up to twice their size, until prepare() trims them).
+  void reserve(int n);
   int add_particle(double x, double y, double z, double radius_m, double mass_kg);
   void set_velocity(int i, const double v[3], const double w[3]);
 
@@ -234,7 +237,7 @@ class System {
   std::vector<int> slot_;     // index -> slot
   long long sort_step_ = -1;  // steps_ at the last reorder (-1: never)
   // Reorder buffers (sort_slots): Morton key of each slot (then the scratch of the permutation),
-  // the new order (new slot -> old) and its inverse.
+  // the new order (new slot -> old) and its inverse; empty between reorders.
   std::vector<std::uint64_t> sort_key_;
   std::vector<int> sort_order_, sort_new_;
 
