@@ -142,11 +142,13 @@ void wall_contact(const WallSlot& s, const WallPoint& q, const ContactLaw& law, 
   }
 }
 
-// The wall forces on slot s: the barrel or the shaft (history hc), then the flight (history hf);
-// a history with no contact is zeroed. Returns the lower bounds on the distances at the centre
-// for its new margins (the flight's 0 inside the shaft radius: kept conservative there).
-WallBounds wall_forces(const WallPhase& ph, const WallSlot& s, double* hc, double* hf,
-                       WallTally& t) {
+// The wall forces on slot s: the barrel or the shaft (history hc), then the flight (history hf)
+// unless skip_flight (its margin excludes a contact: no test, no force); a history with no contact
+// is zeroed. Returns the lower bounds on the distances at the centre for its new margins (the
+// flight's 0 inside the shaft radius: kept conservative there; infinite when skipped, for the
+// caller to set).
+WallBounds wall_forces(const WallPhase& ph, const WallSlot& s, double* hc, double* hf, WallTally& t,
+                       bool skip_flight) {
   const SystemConfig& cfg = ph.cfg;
   const WallGeometry& w = cfg.walls;
   const double* x = s.x;
@@ -167,7 +169,7 @@ WallBounds wall_forces(const WallPhase& ph, const WallSlot& s, double* hc, doubl
   if (!cyl) hc[0] = hc[1] = hc[2] = 0.0;
   bool fl = false;
   double flight_lb = kFar;
-  if (cfg.flight) {
+  if (cfg.flight && !skip_flight) {
     flight_lb = 0;
     if (r > 0) {
       const double aa = flight_offset_approx(w, ph.theta_rad, x[0], x[1], x[2]);
@@ -413,11 +415,16 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
     double* hc = &wall_shear_[2 * i3];
     double* hf = &wall_shear_[2 * i3 + 3];
     WallMargin& g = pb.wall[static_cast<std::size_t>(i - i0)];
-    if (cfg_.wall_margins && margins.excludes_walls(g, slot.x, slot.R)) {
+    const MarginTest::Exclusion ex = cfg_.wall_margins ? margins.exclusion(g, slot.x, slot.R)
+                                                       : MarginTest::Exclusion{false, false, 0, 0};
+    if (ex.cyl && ex.flight) {
       hc[0] = hc[1] = hc[2] = 0.0;
       hf[0] = hf[1] = hf[2] = 0.0;
     } else {
-      const WallBounds lb = wall_forces(phase, slot, hc, hf, tally);
+      // A slot at a cylinder (or near one) but clear of the flight skips the flight's tests, the
+      // dearer ones; its flight bound is the margin's, carried to the centre.
+      WallBounds lb = wall_forces(phase, slot, hc, hf, tally, ex.flight);
+      if (ex.flight) lb.flight = ex.flight_now - std::sqrt(ex.e2);
       margins.set(g, slot.x, lb.cyl, lb.flight);
     }
     if (kick) half_kick(&vel_[i3], &omg_[i3], F, inv_mass(i), inv_inertia(i), half);

@@ -68,6 +68,28 @@ struct MarginTest {
     return room > 0 && ex * ex + ey * ey + ez * ez < room * room;
   }
 
+  // The same test wall by wall: whether g excludes a contact with the cylinders (barrel, shaft)
+  // and with the flight; both hold exactly when excludes_walls() does. e2 is |x - x_ref|^2 and
+  // flight_now g's flight bound less the flight's travel since it was set (m), so that
+  // flight_now - |x - x_ref| is a lower bound on the flight's distance from x now.
+  struct Exclusion {
+    bool cyl, flight;
+    double e2, flight_now;
+  };
+  Exclusion exclusion(const WallMargin& g, const double* x, double R) const {
+    const double p = pitch_m, halfp = 0.5 * p;
+    const double ex = x[0] - g.x, ey = x[1] - g.y;
+    double ez = x[2] - g.z;
+    if (ez > halfp) ez -= p;
+    if (ez < -halfp) ez += p;
+    const double e2 = ex * ex + ey * ey + ez * ez;
+    const double n = static_cast<double>(steps_since(g));
+    const double flight_now = g.flight - flight_speed_m * n;
+    const double room_c = static_cast<double>(g.cyl) - (R + eps_m);
+    const double room_f = flight_now - (R + eps_m);
+    return {room_c > 0 && e2<room_c * room_c, room_f> 0 && e2 < room_f * room_f, e2, flight_now};
+  }
+
   // New margins at centre x (m) from lower bounds on its distances to the cylinders and to the
   // flight (m, infinite for an absent wall), less the distance from x to the single-precision
   // reference point; the flight's at most h |omega dt| 2^31 (see above); stamped now.

@@ -232,3 +232,46 @@ TEST_CASE("A wall margin excludes nothing after 2^31 rotation steps, so its stam
   CHECK(margin_test_at(0, fs).excludes_walls(g2, x_off, R));
   CHECK_FALSE(margin_test_at(0, fs).excludes_walls(g2, x_on, R));
 }
+
+TEST_CASE(
+    "A wall margin excludes the cylinders and the flight each on its own, both exactly when "
+    "it excludes every wall",
+    "[dem][walls][wall_margins]") {
+  const double fs = 1e-6, R = 1e-3;
+  // Cylinders 0.5 R away (not excluded), flight R + 9.5 h|omega dt| (excluded for 9 steps).
+  WallMargin near_cyl;
+  margin_test_at(0, fs).set(near_cyl, kCentre, 0.5 * R, R + 9.5 * fs);
+  for (const unsigned long long n : {0ull, 8ull, 10ull}) {
+    INFO(n << " rotation steps later");
+    const MarginTest t = margin_test_at(n, fs);
+    const MarginTest::Exclusion e = t.exclusion(near_cyl, kCentre, R);
+    CHECK_FALSE(e.cyl);
+    CHECK(e.flight == (n < 9));
+    CHECK_FALSE(t.excludes_walls(near_cyl, kCentre, R));
+    // The flight's bound at the centre now: its bound at set time less n h|omega dt|, below it by
+    // at most the bound's rounding down to a float (one float step at 1e-3 m, 2^-33 m).
+    CHECK(e.e2 == 0);
+    const double exact = R + (9.5 - static_cast<double>(n)) * fs;
+    CHECK(e.flight_now <= exact);
+    CHECK(exact - e.flight_now <= 0x1.0p-33 + 1e-18);
+  }
+  // Cylinders far, the flight near: the flight alone is not excluded.
+  WallMargin near_flight;
+  margin_test_at(0, fs).set(near_flight, kCentre, 1.0, 0.5 * R);
+  const MarginTest::Exclusion e = margin_test_at(0, fs).exclusion(near_flight, kCentre, R);
+  CHECK(e.cyl);
+  CHECK_FALSE(e.flight);
+  // Off the reference point: both tests see the distance, and both hold exactly when
+  // excludes_walls() holds.
+  WallMargin g;
+  margin_test_at(0, fs).set(g, kCentre, 2 * R, 3 * R);
+  for (const double off : {0.5, 0.9, 1.1, 1.9, 2.1}) {
+    INFO("centre off the reference point by " << off << " R");
+    const double x[3] = {kCentre[0] + off * R, kCentre[1], kCentre[2]};
+    const MarginTest t = margin_test_at(3, fs);
+    const MarginTest::Exclusion ex = t.exclusion(g, x, R);
+    CHECK(ex.cyl == (off < 1.0));
+    CHECK(ex.flight == (off < 2.0));
+    CHECK((ex.cyl && ex.flight) == t.excludes_walls(g, x, R));
+  }
+}
