@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include "screwflow/case/case_io.hpp"
@@ -100,6 +101,49 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes,
 void check_input_file(const std::string& path, std::size_t max_bytes, const std::string& what) {
   if (path.empty()) refuse("(empty file name)", what, "no file named");
   ::close(open_checked(path, max_bytes, what));
+}
+
+// Counts the dots of each run of key text outside strings and comments: a run ends at '=', a
+// bracket, a brace, a comma or a line end, so a value's numbers (one dot each) never add up.
+void check_toml_nesting(std::string_view text, const std::string& source) {
+  std::size_t dots = 0, line = 1;
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char ch = text[i];
+    if (ch == '\n') {
+      ++line;
+      dots = 0;
+    } else if (ch == '#') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (ch == '"' || ch == '\'') {
+      const bool basic = ch == '"';
+      const bool multi = i + 2 < n && text[i + 1] == ch && text[i + 2] == ch;
+      std::size_t j = i + (multi ? 3 : 1);
+      for (; j < n; ++j) {
+        if (basic && text[j] == '\\') {
+          if (j + 1 < n && text[j + 1] == '\n') ++line;
+          ++j;
+        } else if (text[j] == '\n') {
+          ++line;
+          if (!multi) break;  // an unclosed string: the parser reports it
+        } else if (text[j] == ch &&
+                   (!multi || (j + 2 < n && text[j + 1] == ch && text[j + 2] == ch))) {
+          if (multi) j += 2;
+          break;
+        }
+      }
+      if (j < n && text[j] == '\n') dots = 0;
+      i = j;
+    } else if (ch == '.') {
+      if (++dots >= kMaxTomlKeyParts)
+        throw InputError(source, "", "",
+                         "malformed TOML at line " + std::to_string(line) +
+                             ": a key or table name of more than " +
+                             std::to_string(kMaxTomlKeyParts) + " dotted parts");
+    } else if (ch == '=' || ch == '[' || ch == ']' || ch == '{' || ch == '}' || ch == ',') {
+      dots = 0;
+    }
+  }
 }
 
 }  // namespace screwflow

@@ -1,5 +1,6 @@
 // Case files: TOML -> CaseSpec. The keys and their units are documented in cases/README.md.
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -51,6 +52,10 @@ void apply_override(toml::table& root, const std::string& text, const std::strin
     if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
       throw InputError(origin, path, value,
                        "is not a key: keys are section.key of letters, digits, '_' and '-'");
+  if (static_cast<std::size_t>(std::count(path.begin(), path.end(), '.')) >= kMaxTomlKeyParts)
+    throw InputError(origin, path.substr(0, 40) + "...", value,
+                     "has more than " + std::to_string(kMaxTomlKeyParts) + " dotted parts");
+  check_toml_nesting("v = " + value, origin);
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + value);
@@ -242,7 +247,8 @@ void read_model(Section s, const std::string& case_dir, ModelOptions& m) {
       s.string_or("pressure_scale", "given", {"given", "centrifugal"}) == "centrifugal";
   m.nonlocal_amplitude = s.number_or("nonlocal_amplitude", 0.0);
   s.require_non_negative("nonlocal_amplitude", m.nonlocal_amplitude);
-  const std::string wall_law = s.string_or("wall_law", "contact", {"contact", "layer", "layer-rate"});
+  const std::string wall_law =
+      s.string_or("wall_law", "contact", {"contact", "layer", "layer-rate"});
   m.wall_layer_law = wall_law != "contact";
   m.wall_layer_rate = wall_law == "layer-rate";
   s.finish();
@@ -253,6 +259,7 @@ void read_model(Section s, const std::string& case_dir, ModelOptions& m) {
 CaseSpec parse_case(std::string_view toml_text, const std::string& source,
                     const std::vector<std::string>& overrides) {
   toml::table root;
+  check_toml_nesting(toml_text, source);
   try {
     root = toml::parse(toml_text, source);
   } catch (const toml::parse_error& e) {

@@ -206,9 +206,10 @@ void find_entry(const CaseSpec& c, const std::string& file, TableEntry& out) {
                          "; set SCREWFLOW_DATA_DIR to its directory), or give [material] mu_s, "
                          "mu_2, I_0");
   }
+  const std::string text = read_input_file(out.path, kMaxCaseFileBytes, "rheology table");
+  check_toml_nesting(text, out.path);
   try {
-    out.root =
-        toml::parse(read_input_file(out.path, kMaxCaseFileBytes, "rheology table"), out.path);
+    out.root = toml::parse(text, out.path);
   } catch (const toml::parse_error& e) {
     throw InputError(out.path, "", "", "malformed TOML: " + printable(e.description()));
   }

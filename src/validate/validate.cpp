@@ -46,7 +46,9 @@ constexpr JudgedClosure kClosures[] = {{Closure::frictionless, nullptr},
 ValidationSettings read_settings(const std::string& file) {
   toml::table t;
   try {
-    t = toml::parse_file(file);
+    const std::string text = read_input_file(file, kMaxCaseFileBytes, "campaign settings file");
+    check_toml_nesting(text, file);
+    t = toml::parse(text, file);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
     throw InputError(file, "(file)", "",

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -551,4 +552,49 @@ TEST_CASE("ExportLiggghtsWritesAWholeDirectoryOrNone", "[cli][hostile]") {
   CHECK(thin.status == 2);
   CHECK_THAT(thin.err, Catch::Contains("geometry.flight_thickness"));
   CHECK(listing(dir) == std::set<std::string>{"deck", "home"});
+}
+
+namespace {
+
+// Exit status 2 with one line on stderr that names needle, nothing on stdout.
+void expect_bad_input(const std::string& args, const std::string& needle) {
+  INFO(args);
+  const CliRun r = run_cli(args);
+  INFO(r.err);
+  CHECK(r.status == 2);
+  CHECK(lines(r.err) == 1);
+  CHECK_THAT(r.err, Catch::StartsWith("screwflow: bad input:"));
+  CHECK_THAT(r.err, Catch::Contains(needle));
+  CHECK(r.out.empty());
+}
+
+std::string dotted(int parts) {
+  std::string s = "a";
+  for (int k = 1; k < parts; ++k) s += ".a";
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("TomlKeysOfTensOfThousandsOfPartsAreBadInputNotACrash", "[cli][hostile]") {
+  // The TOML parser recursed once a dotted part and overflowed the stack (a segfault, status
+  // 139) on a table header or a key of 50000 parts.
+  const auto dir = scratch_dir("hostile_toml_depth");
+  const std::string good = slurp(source_path("cases/paper_pd2.toml"));
+  write(dir / "header.toml", good + "[" + dotted(50000) + "]\n");
+  write(dir / "key.toml", good + dotted(50000) + " = 1\n");
+  for (const char* f : {"header.toml", "key.toml"})
+    expect_bad_input("solve " + (dir / f).string(), "dotted parts");
+  // 128 parts is TOML like any other (an unknown key), a dotted name in a string is no key.
+  write(dir / "fine.toml", good + "[" + dotted(128) + "]\n");
+  expect_bad_input("solve " + (dir / "fine.toml").string(), "is not a known key");
+  write(dir / "string.toml", bundled("paper_pd2.toml", "name = \"" + dotted(500) + "\""));
+  expect_bad_input("solve " + (dir / "string.toml").string(), "at most 200 bytes");
+  // An override's key.
+  expect_bad_input("solve " + source_path("cases/paper_pd2.toml") + " --set " + dotted(200) + "=1",
+                   "dotted parts");
+  // The campaign settings of validate.
+  fs::create_directory(dir / "campaign");
+  write(dir / "campaign" / "datasets.toml", dotted(50000) + " = 1\n");
+  expect_bad_input("validate " + (dir / "campaign").string(), "dotted parts");
 }

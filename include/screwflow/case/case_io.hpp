@@ -42,6 +42,13 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes,
 // The same checks without reading, for readers that stream a large file.
 void check_input_file(const std::string& path, std::size_t max_bytes, const std::string& what);
 
+// TOML text whose keys or table names have more dotted parts than this is bad input: the parser
+// recurses once a part, and tens of thousands of them ("[a.a.a. ...]") overflow the stack.
+inline constexpr std::size_t kMaxTomlKeyParts = 128;
+// Throws InputError naming source and the line for a key or table name of kMaxTomlKeyParts dotted
+// parts or more; call it before toml::parse on text from outside.
+void check_toml_nesting(std::string_view text, const std::string& source);
+
 // Reads a case file and applies overrides of the form "section.key=value" (value in TOML syntax;
 // a bare word is taken as a string). Throws InputError on any problem, before anything is computed.
 // A path of "-" reads the case from standard input. A value that came from an override, and breaks
