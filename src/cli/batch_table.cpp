@@ -1,5 +1,6 @@
 #include "batch_table.hpp"
 
+#include <algorithm>
 #include <cctype>
 
 #include <fmt/format.h>
@@ -77,6 +78,18 @@ void check_key(const std::string& key, const std::string& where) {
                     where, key));
 }
 
+// The header's keys, each once.
+void check_header(const std::vector<std::string>& header, const std::string& where) {
+  for (std::size_t k = 0; k < header.size(); ++k) {
+    check_key(header[k], where);
+    for (std::size_t q = 0; q < k; ++q)
+      if (header[q] == header[k])
+        throw UsageError(
+            fmt::format("{}: column '{}' appears twice in the header (columns {} and {})", where,
+                        header[k], q + 1, k + 1));
+  }
+}
+
 std::vector<BatchRow> parse_csv(const std::vector<std::pair<std::size_t, std::string>>& lines,
                                 const std::string& source) {
   std::vector<BatchRow> rows;
@@ -87,7 +100,7 @@ std::vector<BatchRow> parse_csv(const std::vector<std::pair<std::size_t, std::st
     const std::string where = fmt::format("{}:{}", source, number);
     if (!have_header) {
       if (!split_csv(line, header)) throw UsageError(where + ": unclosed quote in the header");
-      for (const auto& key : header) check_key(key, where);
+      check_header(header, where);
       have_header = true;
       continue;
     }
@@ -137,9 +150,29 @@ std::vector<BatchRow> parse_jsonl(const std::vector<std::pair<std::size_t, std::
     BatchRow row;
     row.line = number;
     row.overrides = nlohmann::json::object();
-    const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (json_nested_deeper_than(line, kMaxJsonDepth)) {
+      row.error = fmt::format("{}: nested deeper than {} levels (a row is one object of case keys)",
+                              where, kMaxJsonDepth);
+      rows.push_back(std::move(row));
+      continue;
+    }
+    // The keys of the row's object, to refuse one given twice (the parser keeps the last).
+    std::vector<std::string> keys;
+    std::string twice;
+    const nlohmann::json::parser_callback_t each = [&](int depth, nlohmann::json::parse_event_t ev,
+                                                       nlohmann::json& parsed) {
+      if (ev == nlohmann::json::parse_event_t::key && depth == 1 && parsed.is_string()) {
+        const std::string k = parsed.get<std::string>();
+        if (twice.empty() && std::find(keys.begin(), keys.end(), k) != keys.end()) twice = k;
+        keys.push_back(k);
+      }
+      return true;
+    };
+    const nlohmann::json j = nlohmann::json::parse(line, each, /*allow_exceptions=*/false);
     if (!j.is_object()) {
       row.error = where + ": not a JSON object of case keys";
+    } else if (!twice.empty()) {
+      row.error = fmt::format("{}: key '{}' appears twice", where, twice);
     } else {
       row.overrides = j;
       for (auto it = j.begin(); it != j.end() && row.error.empty(); ++it) {
@@ -163,7 +196,33 @@ std::vector<BatchRow> parse_jsonl(const std::vector<std::pair<std::size_t, std::
 
 }  // namespace
 
-std::vector<BatchRow> parse_batch_table(const std::string& text, const std::string& source) {
+bool json_nested_deeper_than(const std::string& text, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (in_string) {
+      if (ch == '\\')
+        ++i;
+      else if (ch == '"')
+        in_string = false;
+    } else if (ch == '"') {
+      in_string = true;
+    } else if (ch == '{' || ch == '[') {
+      if (++depth > max_depth) return true;
+    } else if (ch == '}' || ch == ']') {
+      --depth;
+    }
+  }
+  return false;
+}
+
+std::vector<BatchRow> parse_batch_table(const std::string& table, const std::string& source) {
+  // A UTF-8 byte order mark (spreadsheets write one) is not part of the first key.
+  const std::string text = table.rfind("\xEF\xBB\xBF", 0) == 0 ? table.substr(3) : table;
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw UsageError(fmt::format("{}:{}: holds a NUL byte (a table is text)", source,
+                                 1 + std::count(text.begin(), text.begin() + nul, '\n')));
   const auto lines = lines_of(text);
   for (const auto& [number, line] : lines) {
     const std::string t = trim(line);

@@ -26,6 +26,13 @@ struct BatchRow {
 // Throws UsageError for a table that cannot be read at all (no header, a bad header key).
 std::vector<BatchRow> parse_batch_table(const std::string& text, const std::string& source);
 
+// JSON text nested deeper than this (objects and arrays) is refused before it is parsed: a row is
+// a flat object whose values are at most arrays of arrays (dem.size_distribution), and the parser
+// and the destructor of the parsed value recurse once a level, so 100000 levels overflow the stack.
+inline constexpr int kMaxJsonDepth = 32;
+// True if text (one JSON value) nests objects and arrays deeper than max_depth, strings skipped.
+bool json_nested_deeper_than(const std::string& text, int max_depth);
+
 // What each row runs: `solve` (the solve --json object) or `convey` (the convey --json object).
 enum class BatchCommand { solve, convey };
 const char* to_string(BatchCommand c);

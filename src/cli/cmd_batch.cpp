@@ -82,7 +82,10 @@ std::vector<bool> finished_rows(const std::string& path, std::size_t rows) {
   std::size_t start = 0, number = 1;
   while (start < complete) {
     const std::size_t end = text.find('\n', start);
-    const nlohmann::json j = nlohmann::json::parse(text.substr(start, end - start), nullptr, false);
+    const std::string line = text.substr(start, end - start);
+    const nlohmann::json j = json_nested_deeper_than(line, kMaxJsonDepth)
+                                 ? nlohmann::json()
+                                 : nlohmann::json::parse(line, nullptr, false);
     if (!j.is_object() || !j.contains("index") || !j["index"].is_number_unsigned() ||
         j["index"].get<std::size_t>() >= rows)
       throw UsageError(

@@ -598,3 +598,40 @@ TEST_CASE("TomlKeysOfTensOfThousandsOfPartsAreBadInputNotACrash", "[cli][hostile
   write(dir / "campaign" / "datasets.toml", dotted(50000) + " = 1\n");
   expect_bad_input("validate " + (dir / "campaign").string(), "dotted parts");
 }
+
+TEST_CASE("RunTablesNestedTooDeeplyWithNulBytesOrKeysTwiceAreRefused", "[cli][hostile]") {
+  const auto dir = scratch_dir("hostile_tables");
+  const std::string c = source_path("cases/paper_pd2.toml");
+  // A JSON row nested 100000 deep crashed the JSON parser (segfault): now that row is bad input.
+  std::string deep;
+  for (int k = 0; k < 100000; ++k) deep += "{\"a\":";
+  deep += "1" + std::string(100000, '}');
+  write(dir / "deep.jsonl", "{\"friction.barrel\": 0.3}\n" + deep + "\n");
+  CliRun r = run_cli("batch " + c + " --table " + (dir / "deep.jsonl").string());
+  INFO(r.err);
+  CHECK(r.status == 1);  // one of the two rows is not solved
+  CHECK(lines(r.err) == 1);
+  REQUIRE(lines(r.out) == 2);
+  const auto second = nlohmann::json::parse(r.out.substr(r.out.find('\n') + 1));
+  CHECK(second["status"] == "bad input");
+  CHECK_THAT(second["message"].get<std::string>(), Catch::Contains("nested deeper"));
+  // A key given twice in a row, or a column twice in the header: the last one silently won.
+  write(dir / "twice.jsonl", "{\"friction.barrel\": 0.3, \"friction.barrel\": 0.4}\n");
+  r = run_cli("batch " + c + " --table " + (dir / "twice.jsonl").string());
+  CHECK(r.status == 1);
+  CHECK_THAT(nlohmann::json::parse(r.out)["message"].get<std::string>(),
+             Catch::Contains("appears twice"));
+  write(dir / "twice.csv", "friction.barrel,friction.barrel\n0.3,0.4\n");
+  expect_bad_input("batch " + c + " --table " + (dir / "twice.csv").string(), "appears twice");
+  // A NUL byte was dropped from the cell ("0.3\0" ran as 0.3).
+  write(dir / "nul.csv", std::string("friction.barrel\n0.3\0\n", 21));
+  expect_bad_input("batch " + c + " --table " + (dir / "nul.csv").string(), "NUL byte");
+  // A spreadsheet's byte order mark is not part of the first key.
+  write(dir / "bom.csv",
+        "\xEF\xBB\xBF"
+        "friction.barrel\r\n0.3\r\n");
+  r = run_cli("batch " + c + " --table " + (dir / "bom.csv").string());
+  INFO(r.err);
+  CHECK(r.status == 0);
+  CHECK(nlohmann::json::parse(r.out)["case"]["friction"]["barrel"] == 0.3);
+}
