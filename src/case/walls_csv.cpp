@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "screwflow/case/case_io.hpp"
@@ -28,13 +29,10 @@ std::string at_line(const std::string& key, int line) {
 
 double number(const std::string& cell, const std::string& source, const std::string& key,
               int line) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(cell, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
+  // strtod, not stod: stod throws for a subnormal number (1e-310), which is a number.
+  char* end = nullptr;
+  const double v = std::strtod(cell.c_str(), &end);
+  const std::size_t used = static_cast<std::size_t>(end - cell.c_str());
   if (used == 0 || used != cell.size())
     throw InputError(source, at_line(key, line), "\"" + cell + "\"", "must be a number");
   if (!std::isfinite(v)) throw InputError(source, at_line(key, line), cell, "must be finite");

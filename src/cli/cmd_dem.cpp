@@ -30,6 +30,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -461,6 +462,14 @@ void add_dem_command(CLI::App& app) {
       if (args->dump_lammps_every < 0)
         throw UsageError("--dump-lammps-every = " + std::to_string(args->dump_lammps_every) +
                          ": must be >= 0");
+      if (!(args->checkpoint_every_s >= 0) || !std::isfinite(args->checkpoint_every_s))
+        throw UsageError(fmt::format(
+            "--checkpoint-every = {}: must be a finite number of seconds >= 0 (0: only on "
+            "interrupt)",
+            args->checkpoint_every_s));
+      if (args->stop_after_steps < -1)
+        throw UsageError("--stop-after-steps = " + std::to_string(args->stop_after_steps) +
+                         ": must be >= 0 (or -1: run to the end)");
       if (!args->plot.empty()) {
         plot_terminal(args->plot);  // a bad extension fails before any work
         check_output_file(args->plot);

@@ -1,7 +1,10 @@
 // screwflow export-liggghts CASE.toml --out DIR: a LIGGGHTS 3.8 deck of the case.
 
+#include <cmath>
 #include <iostream>
 #include <memory>
+
+#include <fmt/format.h>
 
 #include "common.hpp"
 #include "screwflow/liggghts/export.hpp"
@@ -51,6 +54,15 @@ void add_export_liggghts_command(CLI::App& app) {
   sub->callback([args]() {
     throw CLI::RuntimeError(guarded([&]() {
       const CaseSpec c = load_case_args(args->c);
+      // The mesh has about (r_b / tolerance) triangles: below 1e-4 r_b it runs into millions and
+      // gigabytes (1e-9 m: over 10 GB before a file is written).
+      const double tol = args->o.chord_tolerance_m;
+      const double finest = 1e-4 * c.geometry.barrel_radius_m;
+      if (!std::isfinite(tol) || (tol > 0 && tol < finest))
+        throw UsageError(fmt::format(
+            "--chord-tolerance = {} m: must be 0 (0.01 d_p) or a finite number >= 1e-4 r_b = "
+            "{:.3g} m (a finer mesh has millions of triangles)",
+            tol, finest));
       const liggghts::Deck deck = liggghts::make_deck(c, args->o);
       liggghts::write_deck(deck, args->out, args->force);
       const auto& p = deck.plan;

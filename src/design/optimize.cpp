@@ -235,18 +235,21 @@ void check_options(const CaseSpec& base, const OptimizeOptions& o) {
   if (o.direct_evaluations < 10)
     throw InputError(cl, "--direct-evaluations", std::to_string(o.direct_evaluations),
                      "must be >= 10");
-  if (!(o.xtol_rel >= 0))
-    throw InputError(cl, "--xtol", fmt::format("{}", o.xtol_rel), "must be > 0 (0: auto)");
+  if (!(o.xtol_rel >= 0) || !std::isfinite(o.xtol_rel))
+    throw InputError(cl, "--xtol", fmt::format("{}", o.xtol_rel),
+                     "must be a finite number > 0 (0: auto)");
   if (o.max_power_w) {
-    if (!(*o.max_power_w > 0))
-      throw InputError(cl, "--max-power", fmt::format("{}", *o.max_power_w), "must be > 0 (W)");
+    if (!(*o.max_power_w > 0) || !std::isfinite(*o.max_power_w))
+      throw InputError(cl, "--max-power", fmt::format("{}", *o.max_power_w),
+                       "must be a finite number > 0 (W)");
     if (!base.operation.barrel_pressure_pa)
       throw InputError(base.source, "operation.barrel_pressure", "(missing)",
                        "is needed by --max-power: power in W scales with the barrel pressure");
   }
-  if (o.min_discharge_m3_s && !(*o.min_discharge_m3_s > 0))
+  if (o.min_discharge_m3_s &&
+      (!(*o.min_discharge_m3_s > 0) || !std::isfinite(*o.min_discharge_m3_s)))
     throw InputError(cl, "--min-discharge", fmt::format("{}", *o.min_discharge_m3_s),
-                     "must be > 0 (m^3/s)");
+                     "must be a finite number > 0 (m^3/s)");
   if (o.objective == Objective::power && !o.target_capacity)
     throw InputError(cl, "--objective", "power",
                      "needs --target-capacity: the drive power is minimised at a given capacity");

@@ -1,5 +1,6 @@
 // Parameter sweeps: build and validate every point, then solve them in parallel (OpenMP).
 
+#include <cstdlib>
 #include <exception>
 #include <string>
 
@@ -22,7 +23,8 @@ std::vector<double> SweepAxis::values() const {
     // The end points are exact.
     const double t = static_cast<double>(i) / (points - 1);
     const double raw = i == points - 1 ? to : from + t * (to - from);
-    v.push_back(std::stod(fmt::format("{:.15g}", raw)));
+    // strtod, not stod: a subnormal value (1e-310) is a value, not an error.
+    v.push_back(std::strtod(fmt::format("{:.15g}", raw).c_str(), nullptr));
   }
   return v;
 }

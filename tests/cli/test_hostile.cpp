@@ -635,3 +635,32 @@ TEST_CASE("RunTablesNestedTooDeeplyWithNulBytesOrKeysTwiceAreRefused", "[cli][ho
   CHECK(r.status == 0);
   CHECK(nlohmann::json::parse(r.out)["case"]["friction"]["barrel"] == 0.3);
 }
+
+TEST_CASE("NumbersAtTheEdgesOfTheDoubleRangeAreValuesOrBadInput", "[cli][hostile]") {
+  const auto dir = scratch_dir("hostile_numbers");
+  const std::string c = source_path("cases/paper_pd2.toml");
+  // A subnormal sweep end was "error: stod" (exit 1): it is a value.
+  const CliRun sub =
+      run_cli("sweep " + c + " --param friction.barrel --from 1e-310 --to 0.5 --points 2");
+  INFO(sub.err);
+  CHECK(sub.status == 0);
+  CHECK(lines(sub.out) == 3);
+  // An infinite constraint was accepted and the report then refused its own number (exit 1).
+  expect_bad_input("optimize " + c + " --max-power inf --set operation.barrel_pressure=1000",
+                   "--max-power");
+  expect_bad_input("optimize " + c + " --min-discharge inf", "--min-discharge");
+  expect_bad_input("optimize " + c + " --xtol inf", "--xtol");
+  // dem: checkpoint intervals and stops that mean nothing were taken (nan, -1, -2).
+  const std::string small = source_path("tests/dem/data/small.toml");
+  const std::string out = " --out " + (dir / "dem").string();
+  for (const char* v : {"nan", "inf", "-1"})
+    expect_bad_input("dem " + small + out + " --checkpoint-every " + v, "--checkpoint-every");
+  expect_bad_input("dem " + small + out + " --stop-after-steps -2", "--stop-after-steps");
+  // export-liggghts: a chord tolerance of 1e-9 m meshed for minutes into more than 10 GB; nan
+  // was taken as the default.
+  for (const char* v : {"1e-9", "1e-308", "nan"})
+    expect_bad_input("export-liggghts " + small + " --out " + (dir / "deck").string() +
+                         " --chord-tolerance " + v,
+                     "--chord-tolerance");
+  CHECK(listing(dir).empty());
+}
