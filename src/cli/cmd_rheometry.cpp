@@ -97,6 +97,10 @@ std::array<Surface, 3> surfaces_of(const CaseSpec& c) {
       {{"barrel", c.friction.barrel}, {"shaft", c.friction.shaft}, {"flight", c.friction.flight}}};
 }
 
+// The largest strains and time steps of one cell (a run of 1e10 steps is weeks of CPU).
+constexpr double kMaxStrain = 1000;
+constexpr double kMaxCellSteps = 1e10;
+
 // The options' ranges, checked before any work (UsageError -> exit 2), in the order they are
 // reported.
 void check_options(const RheometryArgs& a) {
@@ -127,8 +131,25 @@ void check_options(const RheometryArgs& a) {
     bad("--particles = " + std::to_string(a.particles) + ": must be in [20, 20000]");
   if (a.wall_particles < 50 || a.wall_particles > 20000)
     bad("--wall-particles = " + std::to_string(a.wall_particles) + ": must be in [50, 20000]");
-  if (!(a.transient_strain >= 0)) bad("--transient-strain: must be >= 0");
-  if (!(a.average_strain > 0)) bad("--average-strain: must be > 0");
+  if (!(a.transient_strain >= 0 && a.transient_strain <= kMaxStrain))
+    bad(fmt::format("--transient-strain = {}: must be in [0, {}]", a.transient_strain, kMaxStrain));
+  if (!(a.average_strain > 0 && a.average_strain <= kMaxStrain))
+    bad(fmt::format("--average-strain = {}: must be in (0, {}]", a.average_strain, kMaxStrain));
+}
+
+// The time steps of a cell sheared at inertial number i under normal stress pressure: the strains
+// over the strain of one step, gamma_dot dt with gamma_dot = I sqrt(P / rho_p) / d_p. Refused
+// beyond kMaxCellSteps (a tiny I, 1e-300, would otherwise overflow the step count).
+void check_cell_steps(const RheometryArgs& a, const CaseSpec& c, const dem::ContactParameters& k,
+                      const char* option, double i, double pressure) {
+  const double per_step = i * std::sqrt(pressure / c.material.particle_density_kg_m3) /
+                          c.dem.particle_diameter_m * k.time_step_s;
+  const double steps = (a.transient_strain + a.average_strain) / per_step;
+  if (!(steps <= kMaxCellSteps))
+    throw UsageError(fmt::format(
+        "{}: {} needs {:.3g} time steps a cell (strain {} at {:.3g} a step), more than {:.0e}: "
+        "raise the inertial number or lower --transient-strain and --average-strain",
+        option, i, steps, a.transient_strain + a.average_strain, per_step, kMaxCellSteps));
 }
 
 // The imposed normal stresses (Pa): of the simple-shear cells, --pressure or k_n / (kappa_0 d_p)
@@ -523,6 +544,10 @@ int run_rheometry(const RheometryArgs& a) {
   const rheometry::Lateral lateral_dir = rheometry::lateral_from_string(
       a.lateral_direction, "command line", "--wall-lateral-direction");
   const NormalStresses p = normal_stresses(a, c, k);
+  if (!a.no_bulk)
+    for (double i : a.points) check_cell_steps(a, c, k, "--points", i, p.bulk);
+  if (!a.no_wall)
+    for (double i : a.wall_points) check_cell_steps(a, c, k, "--wall-points", i, p.wall);
   ensure_writable_directory(a.out);
   const std::string csv_path = a.out + "/points.csv";
   std::vector<rheometry::Row> rows = resumed_rows(a, csv_path, p);
@@ -539,7 +564,19 @@ int run_rheometry(const RheometryArgs& a) {
   const rheometry::Summary s = summarize(a, c, rows, lateral_dir);
   write_results(a, c, protocol_of(a, c, k, p), s);
   print_summary(a, c, s, rows.size());
-  return run.failed ? kExitFailed : kExitOk;
+  if (!run.failed) return kExitOk;
+  // A failed cell's row is in points.csv with its message; the first one is named here.
+  int failed = 0;
+  std::string first;
+  for (const auto& w : rows)
+    if (w.r.status == rheometry::RunStatus::failed && failed++ == 0)
+      first = fmt::format("{}{} I = {:.3g} replica {}: {}", w.kind,
+                          w.surface.empty() ? "" : " " + w.surface, w.target_inertial_number,
+                          w.replica, w.r.message);
+  std::cerr << "screwflow: error: rheometry: " << failed << " of " << run.finished
+            << " cells failed (their rows are in " << csv_path << "); the first: " << one_line(first)
+            << "\n";
+  return kExitFailed;
 }
 
 }  // namespace

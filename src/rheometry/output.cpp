@@ -1,8 +1,10 @@
 // points.csv, rheology.toml and the gnuplot script of screwflow rheometry.
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <sstream>
 #include <string>
@@ -172,16 +174,28 @@ std::vector<Row> parse_csv(const std::string& text, const std::string& path) {
     if (static_cast<int>(f.size()) != columns)
       throw InputError(path, "line " + std::to_string(ln), std::to_string(f.size()) + " columns",
                        "must have " + std::to_string(columns));
-    auto d = [&](int k) {
-      try {
-        std::size_t used = 0;
-        const double v = std::stod(f[k], &used);
-        if (used != f[k].size()) throw std::invalid_argument("");
-        return v;
-      } catch (const std::exception&) {
-        throw InputError(path, "line " + std::to_string(ln) + " column " + kColumns[k], f[k],
+    // A completed row's numbers are finite (a failed one's may be nan). strtod, not stod: a
+    // subnormal number is a number.
+    const bool completed_row = f[6] == "completed";
+    auto number = [&](const std::string& cell_text, const std::string& column) {
+      char* end = nullptr;
+      const double v = std::strtod(cell_text.c_str(), &end);
+      if (cell_text.empty() || end != cell_text.c_str() + cell_text.size())
+        throw InputError(path, "line " + std::to_string(ln) + " column " + column, cell_text,
                          "must be a number");
-      }
+      if (completed_row && !std::isfinite(v))
+        throw InputError(path, "line " + std::to_string(ln) + " column " + column, cell_text,
+                         "must be finite in a completed row");
+      return v;
+    };
+    auto d = [&](int k) { return number(f[k], kColumns[k]); };
+    // A whole number in [0, hi].
+    auto whole = [&](int k, double hi, const char* hi_text) {
+      const double v = d(k);
+      if (!(v >= 0 && v <= hi && v == std::floor(v)))
+        throw InputError(path, "line " + std::to_string(ln) + " column " + kColumns[k], f[k],
+                         std::string("must be a whole number in [0, ") + hi_text + "]");
+      return v;
     };
     Row w;
     w.kind = f[0];
@@ -191,24 +205,33 @@ std::vector<Row> parse_csv(const std::string& text, const std::string& path) {
     w.surface = f[1];
     w.wall_friction = d(2);
     w.target_inertial_number = d(3);
-    w.replica = static_cast<int>(d(4));
-    w.seed = std::stoull(f[5]);
+    w.replica = static_cast<int>(whole(4, 1e6, "1e6"));
+    {
+      errno = 0;
+      char* end = nullptr;
+      w.seed = std::strtoull(f[5].c_str(), &end, 10);
+      if (f[5].empty() || f[5].find_first_not_of("0123456789") != std::string::npos ||
+          errno == ERANGE)
+        throw InputError(path, "line " + std::to_string(ln) + " column " + kColumns[5], f[5],
+                         "must be a whole number in [0, 2^64)");
+    }
     CellResult& r = w.r;
     r.status = f[6] == "completed" ? RunStatus::completed : RunStatus::failed;
     r.inertial_number = d(7), r.inertial_number_se = d(8), r.mu = d(9), r.mu_se = d(10);
     r.phi = d(11), r.phi_se = d(12), r.normal_stress_pa = d(13), r.shear_stress_pa = d(14);
     r.mean_pressure_pa = d(15), r.kinetic_fraction = d(16), r.shear_rate_s = d(17);
     r.top_velocity_m_s = d(18), r.slip_velocity_m_s = d(19), r.sliding_velocity_m_s = d(20);
-    r.bulk_shear_rate_s = d(21), r.particles = static_cast<int>(d(22));
+    r.bulk_shear_rate_s = d(21), r.particles = static_cast<int>(whole(22, 1e9, "1e9"));
     r.cell_x_m = d(23), r.cell_y_m = d(24), r.cell_z_m = d(25);
-    r.steps = static_cast<long long>(d(26)), r.cpu_seconds = d(27), r.max_overlap_ratio = d(28);
+    r.steps = static_cast<long long>(whole(26, 1e18, "1e18")), r.cpu_seconds = d(27);
+    r.max_overlap_ratio = d(28);
     r.wall_mu = r.mu, r.wall_mu_se = r.mu_se;
     std::istringstream ps(f[29]);
     std::string v;
     int bin = 0;
     while (std::getline(ps, v, ';')) {
       r.profile_y_d.push_back(bin++ + 0.5);
-      r.profile_u_m_s.push_back(std::stod(v));
+      r.profile_u_m_s.push_back(number(v, kColumns[29]));
     }
     if (columns > kNumOldColumns) {
       w.lateral =

@@ -664,3 +664,61 @@ TEST_CASE("NumbersAtTheEdgesOfTheDoubleRangeAreValuesOrBadInput", "[cli][hostile
                      "--chord-tolerance");
   CHECK(listing(dir).empty());
 }
+
+TEST_CASE("RheometryStrainsStepCountsAndResumedRowsAreChecked", "[cli][hostile]") {
+  const auto dir = scratch_dir("hostile_rheometry");
+  const std::string c = source_path("tests/dem/data/small.toml");
+  const std::string out = (dir / "r").string();
+  const std::string quick =
+      " --replicas 1 --points 0.1 --no-wall --particles 100 --pressure 428 --transient-strain 0.2 "
+      "--average-strain 0.2 --quiet --out " +
+      out;
+  // A strain of inf or 1e308 overflowed the step count (exit 1 with nothing on stderr, or exit 0
+  // after ten steps); 2^31 ran for days; I = 1e-308 needed infinitely many steps.
+  for (const char* bad : {" --transient-strain inf", " --transient-strain 2147483648",
+                          " --average-strain 1e308", " --average-strain nan"})
+    expect_bad_input("rheometry " + c + quick + bad, "strain");
+  expect_bad_input("rheometry " + c + quick + " --points 1e-308", "time steps a cell");
+  expect_bad_input("rheometry " + c + " --no-bulk --wall-points 1e-308 --out " + out,
+                   "--wall-points");
+  CHECK_FALSE(fs::exists(out));
+  // A failed cell: exit 1 and a line that says so (there was none under --quiet).
+  CliRun r = run_cli("rheometry " + c + quick + " --set dem.tangential_stiffness_ratio=1e308");
+  INFO(r.err);
+  CHECK(r.status == 1);
+  CHECK(lines(r.err) == 1);
+  CHECK_THAT(r.err, Catch::StartsWith("screwflow: error: rheometry: 1 of 1 cells failed"));
+  fs::remove_all(out);
+  // --resume with a corrupted points.csv: bad input naming the column (an unparsable seed was
+  // "error: stoull", exit 1; a nan in a completed row was averaged in).
+  REQUIRE(run_cli("rheometry " + c + quick).status == 0);
+  const std::string csv = slurp(out + "/points.csv");
+  const auto row = csv.find('\n') + 1;
+  const std::string header = csv.substr(0, row);
+  std::vector<std::string> cells;
+  {
+    std::stringstream ss(csv.substr(row, csv.find('\n', row) - row));
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+  }
+  REQUIRE(cells.size() > 8);
+  REQUIRE(cells[6] == "completed");
+  // The first row with cell k replaced by text.
+  const auto with = [&](std::size_t k, const std::string& text) {
+    std::string line;
+    for (std::size_t q = 0; q < cells.size(); ++q)
+      line += (q ? "," : "") + (q == k ? text : cells[q]);
+    return header + line + "\n";
+  };
+  const struct {
+    std::string text, column;
+  } corrupt[] = {
+      {with(5, "x"), "seed"},   // the seed column
+      {with(5, "-5"), "seed"},  //
+      {with(4, "1e300"), "replica"},
+      {with(8, "nan"), "I_se"},
+  };
+  for (const auto& k : corrupt) {
+    write(out + "/points.csv", k.text);
+    expect_bad_input("rheometry " + c + quick + " --resume", "column " + k.column);
+  }
+}
