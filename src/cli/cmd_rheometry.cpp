@@ -574,8 +574,8 @@ int run_rheometry(const RheometryArgs& a) {
                           w.surface.empty() ? "" : " " + w.surface, w.target_inertial_number,
                           w.replica, w.r.message);
   std::cerr << "screwflow: error: rheometry: " << failed << " of " << run.finished
-            << " cells failed (their rows are in " << csv_path << "); the first: " << one_line(first)
-            << "\n";
+            << " cells failed (their rows are in " << csv_path
+            << "); the first: " << one_line(first) << "\n";
   return kExitFailed;
 }
 

@@ -108,6 +108,16 @@ int main(int argc, char** argv) {
   for (CLI::App* sub : app.get_subcommands({}))
     for (CLI::Option* o : sub->get_options())
       if (o->get_default_str() == "[]") o->default_str("");
+  // An empty value ("", an unset shell variable, "0.1,,0.2") is no value: CLI11 reads it as 0 for
+  // a number and "" as standard output for --out. Every option that takes a value refuses it.
+  const CLI::Validator non_empty(
+      [](std::string& s) { return s.empty() ? std::string("an empty value is not a value") : ""; },
+      "", "non-empty");
+  std::vector<CLI::App*> apps = app.get_subcommands({});
+  apps.push_back(&app);
+  for (CLI::App* a : apps)
+    for (CLI::Option* o : a->get_options())
+      if (o->get_type_size() != 0) o->check(non_empty);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

@@ -172,6 +172,11 @@ TEST_CASE("BadOverridesFilesAndOutputsAreRejectedWithStatusTwo", "[cli][hardenin
       {"unknown option", "solve " + good + " --frobnicate", "frobnicate"},
       {"unknown command", "frobnicate", "frobnicate"},
       {"no command", "", "subcommand"},
+      // An empty value was read as 0 (a number) or standard output (--out).
+      {"an empty number", "sweep " + good + " --param friction.shaft --from 0 --to 1 --points ''",
+       "--points: an empty value"},
+      {"an empty output path", "solve " + good + " --out ''", "--out: an empty value"},
+      {"an empty case path", "solve ''", "case: an empty value"},
   };
   for (const auto& b : bads) {
     INFO(b.what);
