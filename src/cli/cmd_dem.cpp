@@ -510,6 +510,7 @@ void add_dem_command(CLI::App& app) {
         if (!ec && fs::exists(st) && !fs::is_directory(st))
           throw UsageError("--out " + args->out + ": exists and is not a directory");
       }
+      check_output_directory(args->out);
       CreatedDirectory created{args->out, !fs::exists(fs::symlink_status(args->out))};
       ensure_writable_directory(args->out);
       // From here a signal is recorded, and the run stops at its first step with a checkpoint.

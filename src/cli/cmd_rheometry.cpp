@@ -548,6 +548,7 @@ int run_rheometry(const RheometryArgs& a) {
     for (double i : a.points) check_cell_steps(a, c, k, "--points", i, p.bulk);
   if (!a.no_wall)
     for (double i : a.wall_points) check_cell_steps(a, c, k, "--wall-points", i, p.wall);
+  check_output_directory(a.out);
   ensure_writable_directory(a.out);
   const std::string csv_path = a.out + "/points.csv";
   std::vector<rheometry::Row> rows = resumed_rows(a, csv_path, p);

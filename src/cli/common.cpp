@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
@@ -60,6 +61,36 @@ void apply_threads(int threads) {
 void check_output_file(const std::string& path) {
   if (path.empty() || path == "-") return;
   resolve_output_target(path);  // throws InputError for a target that may not be written
+}
+
+void check_output_directory(const std::string& path) {
+  namespace fs = std::filesystem;
+  const auto bad = [&](const std::string& rule) { throw InputError(path, "", "", rule); };
+  if (path.empty()) bad("an output directory name must not be empty");
+  // The path itself, else the nearest ancestor that exists (the directories below it are made).
+  fs::path p = fs::path(path).lexically_normal();
+  for (;;) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(p, ec);
+    if (fs::exists(st)) {
+      if (!fs::is_directory(st))
+        bad(p == fs::path(path).lexically_normal()
+                ? "exists and is not a directory (an output directory cannot replace it)"
+                : "cannot be made: '" + p.string() + "' is not a directory");
+      if (::access(p.c_str(), W_OK) != 0)
+        bad("cannot be written: directory '" + p.string() + "': " + std::strerror(errno));
+      return;
+    }
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      bad("cannot be made: '" + p.string() + "': " + ec.message());
+    const fs::path up = p.has_relative_path() ? p.parent_path() : p;
+    if (up.empty())
+      p = ".";
+    else if (up == p)
+      return;  // the root does not exist: let the creation report it
+    else
+      p = up;
+  }
 }
 
 void emit(const std::string& path, const std::string& text) {

@@ -42,6 +42,11 @@ void apply_threads(int threads);
 // directory, socket or block device refused). Throws InputError naming the path. "" and "-" pass.
 void check_output_file(const std::string& path);
 
+// Checks, before any work is done, that path can be made an output directory (it or the nearest
+// existing directory above it is a directory this user may write into): throws InputError naming
+// path for a file in the way or a directory that may not be written. Creates nothing.
+void check_output_directory(const std::string& path);
+
 // Writes text atomically to path, or to stdout when path is empty or "-". Throws InputError for a
 // target that may not be written, std::runtime_error (exit status 1) when the write fails (a full
 // disk, a full or closed stdout).

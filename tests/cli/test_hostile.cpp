@@ -722,3 +722,22 @@ TEST_CASE("RheometryStrainsStepCountsAndResumedRowsAreChecked", "[cli][hostile]"
     expect_bad_input("rheometry " + c + quick + " --resume", "column " + k.column);
   }
 }
+
+TEST_CASE("OutputDirectoriesOntoOrUnderAFileAreBadInput", "[cli][hostile]") {
+  // rheometry --out FILE and dem / rheometry --out FILE/sub were 'error: cannot create' (exit 1,
+  // as if the disk had failed) while export-liggghts and import-liggghts called them bad input.
+  const auto dir = scratch_dir("hostile_out_dirs");
+  write(dir / "file", "x");
+  const std::string c = source_path("tests/dem/data/small.toml");
+  const std::string rheo =
+      "rheometry " + c +
+      " --replicas 1 --points 0.1 --no-wall --particles 100 --pressure 428 --transient-strain 0.2 "
+      "--average-strain 0.2 --quiet --out ";
+  const std::string dem = "dem " + c + " --set dem.turns_average=0.05 --quiet --out ";
+  for (const std::string& target : {(dir / "file").string(), (dir / "file" / "sub").string()}) {
+    expect_bad_input(rheo + target, target);
+    expect_bad_input(dem + target, target);
+  }
+  CHECK(slurp((dir / "file").string()) == "x");
+  CHECK(listing(dir) == std::set<std::string>{"file"});
+}
