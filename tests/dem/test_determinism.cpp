@@ -231,3 +231,37 @@ TEST_CASE("A particle keeps its index through the reorders of the storage", "[de
     }
   }
 }
+
+TEST_CASE(
+    "Room reserved before the particles are added changes no bit, and the phase timers count "
+    "every step",
+    "[dem][threads]") {
+  for (int threads : {1, 2}) {
+    INFO(threads << " threads");
+    const Setup s = small_setup(threads);
+    System plain = make_system(s);
+    // The same particles added the same way after reserve() (as testing::make_test_system adds
+    // them: every stride-th of the plan, with its velocity).
+    System reserved(s.cfg);
+    reserved.reserve(plain.size());
+    for (std::size_t i = 0; i < s.plan.x.size(); i += s.stride) {
+      const double d = s.plan.diameter_m[i];
+      const int id = reserved.add_particle(s.plan.x[i], s.plan.y[i], s.plan.z[i], 0.5 * d,
+                                           2500 * kPi * d * d * d / 6);
+      reserved.set_velocity(id, plain.vel(id), plain.omega(id));
+    }
+    reserved.set_radius_scale(plain.radius_scale());
+    reserved.set_gravity(0, -9.81, 0);
+    reserved.prepare();
+    REQUIRE(identical(plain, reserved));
+    plain.reset_phase_seconds();
+    advance(plain, s, 200);
+    advance(reserved, s, 200);
+    CHECK(identical(plain, reserved));
+    CHECK(plain.state_hash() == reserved.state_hash());
+    const PhaseSeconds& ph = plain.phase_seconds();
+    CHECK(ph.steps == 200);
+    for (const double t : {ph.kick_drift, ph.list, ph.pairs, ph.finish}) CHECK(t >= 0);
+    CHECK(ph.kick_drift + ph.list + ph.pairs + ph.finish > 0);
+  }
+}
