@@ -151,6 +151,9 @@ class Progress {
 int run_batch(const BatchArgs& a) {
   const Shard shard = parse_shard(a.shard);
   const BatchCommand command = parse_batch_command(a.command);
+  if (a.c.path == "-" && a.table == "-")
+    throw UsageError(
+        "the case and --table are both '-': standard input can hold one of them, not both");
   const BatchCase base = read_batch_case(a.c.path, a.c.sets);  // bad input before any row runs
   const std::vector<BatchRow> rows = parse_batch_table(read_table(a.table), a.table);
   const bool to_file = !a.out.empty() && a.out != "-";

@@ -63,6 +63,7 @@ void add_export_liggghts_command(CLI::App& app) {
             "--chord-tolerance = {} m: must be 0 (0.01 d_p) or a finite number >= 1e-4 r_b = "
             "{:.3g} m (a finer mesh has millions of triangles)",
             tol, finest));
+      check_output_directory(args->out);
       const liggghts::Deck deck = liggghts::make_deck(c, args->o);
       liggghts::write_deck(deck, args->out, args->force);
       const auto& p = deck.plan;

@@ -67,6 +67,9 @@ void check_output_directory(const std::string& path) {
   namespace fs = std::filesystem;
   const auto bad = [&](const std::string& rule) { throw InputError(path, "", "", rule); };
   if (path.empty()) bad("an output directory name must not be empty");
+  if (path == "-")
+    bad("a directory of results cannot be standard output ('-'); name a directory (./- for one "
+        "called -)");
   // The path itself, else the nearest ancestor that exists (the directories below it are made).
   fs::path p = fs::path(path).lexically_normal();
   for (;;) {

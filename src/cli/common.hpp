@@ -44,7 +44,8 @@ void check_output_file(const std::string& path);
 
 // Checks, before any work is done, that path can be made an output directory (it or the nearest
 // existing directory above it is a directory this user may write into): throws InputError naming
-// path for a file in the way or a directory that may not be written. Creates nothing.
+// path for a file in the way, a directory that may not be written, or "-" (standard output is no
+// directory). Creates nothing.
 void check_output_directory(const std::string& path);
 
 // Writes text atomically to path, or to stdout when path is empty or "-". Throws InputError for a

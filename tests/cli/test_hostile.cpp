@@ -741,3 +741,23 @@ TEST_CASE("OutputDirectoriesOntoOrUnderAFileAreBadInput", "[cli][hostile]") {
   CHECK(slurp((dir / "file").string()) == "x");
   CHECK(listing(dir) == std::set<std::string>{"file"});
 }
+
+TEST_CASE("StandardInputAndOutputWhereTheyCannotBe", "[cli][hostile]") {
+  // --out - made a directory named '-' holding the results (import-liggghts, dem, rheometry,
+  // export-liggghts): '-' is standard output everywhere else.
+  const auto dir = scratch_dir("hostile_dash");
+  const std::string c = source_path("tests/dem/data/small.toml");
+  const std::string in_dir = "cd " + q(dir.string()) + " && " + kCli + " ";
+  for (const std::string& cmd :
+       {"dem " + c + " --quiet --out -", "rheometry " + c + " --no-wall --points 0.1 --out -",
+        "export-liggghts " + c + " --out -",
+        "import-liggghts " + dir.string() + " --case " + c + " --out -"}) {
+    INFO(cmd);
+    const int status = sh(in_dir + cmd + " >/dev/null 2>&1");
+    CHECK(status == 2);
+  }
+  expect_bad_input("dem " + c + " --quiet --out -", "standard output");
+  CHECK(listing(dir).empty());
+  // The case and the run table cannot both be standard input (the table was read as empty).
+  expect_bad_input("batch - --table - < " + source_path("cases/paper_pd2.toml"), "both '-'");
+}
