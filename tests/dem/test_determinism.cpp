@@ -255,12 +255,14 @@ TEST_CASE(
     reserved.prepare();
     REQUIRE(identical(plain, reserved));
     plain.reset_phase_seconds();
-    advance(plain, s, 200);
-    advance(reserved, s, 200);
+    const int steps = static_cast<int>(System::kSortEvery + 50);  // past a reorder
+    advance(plain, s, steps);
+    advance(reserved, s, steps);
+    CHECK(plain.last_sort_step() > 0);
     CHECK(identical(plain, reserved));
     CHECK(plain.state_hash() == reserved.state_hash());
     const PhaseSeconds& ph = plain.phase_seconds();
-    CHECK(ph.steps == 200);
+    CHECK(ph.steps == steps);
     for (const double t : {ph.kick_drift, ph.list, ph.pairs, ph.finish}) CHECK(t >= 0);
     CHECK(ph.kick_drift + ph.list + ph.pairs + ph.finish > 0);
   }
