@@ -320,11 +320,11 @@ void System::balance() {
     }
     range_[t] = lo;
     const std::size_t need = 6 * static_cast<std::size_t>(n_ - lo);
-    std::vector<double>& buf = thread_buf_[t];
+    PageVector<double>& buf = thread_buf_[t];
     if (buf.size() < need || (trim && buf.size() > need + need / 4 + 64)) {
       const std::size_t size = need + (buf.size() < need ? need / 8 : 0);
-      std::vector<double>().swap(buf);  // zeros either way: the old one freed first
-      std::vector<double>(size, 0.0).swap(buf);
+      PageVector<double>().swap(buf);  // zeros either way: the old one freed first
+      PageVector<double>(size, 0.0).swap(buf);
     }
   }
 }
@@ -452,9 +452,9 @@ void System::sort_slots() {
   sort_step_ = steps_;
   // The reorder's buffers are freed (16 bytes a particle, made again at the next reorder, every
   // kSortEvery steps or more): the list rebuild that follows, the memory's peak, runs without them.
-  std::vector<std::uint64_t>().swap(sort_key_);
-  std::vector<int>().swap(sort_order_);
-  std::vector<int>().swap(sort_new_);
+  PageVector<std::uint64_t>().swap(sort_key_);
+  PageVector<int>().swap(sort_order_);
+  PageVector<int>().swap(sort_new_);
 }
 
 // The list rebuild in three phases (parts(): a barrier after each): (1) part 0 reorders the slots
@@ -559,7 +559,7 @@ void System::build_list(int tid, int T, bool solo) {
     pl.entries = static_cast<int>(m);
     // After a reorder (past the fill's peak) the partners' array is trimmed when a quarter above.
     if (sort && pl.nbr.size() > m + m / 4 + 64) {
-      std::vector<int> t(m + m / 8 + 64);
+      PageVector<int> t(m + m / 8 + 64);
       std::copy(pl.nbr.begin(), pl.nbr.begin() + static_cast<std::ptrdiff_t>(m), t.begin());
       pl.nbr.swap(t);
     }
@@ -714,11 +714,13 @@ void System::set_threads(int threads) {
 
 std::size_t System::memory_bytes() const {
   std::size_t b = 0;
-  for (const auto* v : {&pos_, &vel_, &omg_, &force_, &base_radius_, &mass_, &wall_shear_, &shear_})
+  for (const auto* v : {&pos_, &vel_, &omg_, &force_, &base_radius_, &mass_, &wall_shear_})
     b += v->capacity() * sizeof(double);
-  for (const auto* v : {&cell_start_, &cell_fill_, &cell_items_, &particle_cell_, &start_, &nbr_,
+  b += shear_.capacity() * sizeof(double);
+  for (const auto* v : {&cell_start_, &cell_fill_, &cell_items_, &particle_cell_, &start_,
                         &list_end_, &carry_end_, &id_, &slot_, &range_})
     b += v->capacity() * sizeof(int);
+  b += nbr_.capacity() * sizeof(int);
   for (const auto& p : part_list_)
     b += (p.nbr.capacity() + p.carry_j.capacity()) * sizeof(int) +
          p.carry_xi.capacity() * sizeof(double);

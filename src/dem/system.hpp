@@ -41,6 +41,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "page_vector.hpp"
 #include "pair_batch.hpp"
 #include "screwflow/dem/contact.hpp"
 #include "screwflow/dem/measure.hpp"
@@ -238,8 +239,8 @@ class System {
   long long sort_step_ = -1;  // steps_ at the last reorder (-1: never)
   // Reorder buffers (sort_slots): Morton key of each slot (then the scratch of the permutation),
   // the new order (new slot -> old) and its inverse; empty between reorders.
-  std::vector<std::uint64_t> sort_key_;
-  std::vector<int> sort_order_, sort_new_;
+  PageVector<std::uint64_t> sort_key_;
+  PageVector<int> sort_order_, sort_new_;
 
   // Cells.
   int nx_ = 1, ny_ = 1, nz_ = 1;
@@ -247,14 +248,15 @@ class System {
   std::vector<int> cell_start_, cell_fill_, cell_items_, particle_cell_;
 
   // Neighbour list (CSR over slots) with its tangential histories.
-  std::vector<int> start_, nbr_;
-  std::vector<double> shear_;
+  std::vector<int> start_;
+  PageVector<int> nbr_;
+  PageVector<double> shear_;
   // A rebuild's per-part data: the new entries' partners (list_end_: each slot's end in them) and
   // the carried nonzero histories (carry_end_: each slot's end in them), both counted from the
   // part's first slot; the part's entry count.
   struct alignas(64) PartList {
-    std::vector<int> nbr, carry_j;
-    std::vector<double> carry_xi;
+    PageVector<int> nbr, carry_j;
+    PageVector<double> carry_xi;
     int entries = 0;
   };
   std::vector<PartList> part_list_;
@@ -278,7 +280,7 @@ class System {
   // Threads: slot range of each thread (balanced by work at each list build: balance()), buffers
   // (thread t > 0: 6 per slot from its first slot).
   std::vector<int> range_;  // T + 1 boundaries
-  std::vector<std::vector<double>> thread_buf_;
+  std::vector<PageVector<double>> thread_buf_;
   PerThread<double> thread_max_, thread_disp_;
   PerThread<long long> thread_escaped_;
   // Each thread's batch of touching pairs for the contact kernel.

@@ -267,3 +267,28 @@ TEST_CASE(
     CHECK(ph.kick_drift + ph.list + ph.pairs + ph.finish > 0);
   }
 }
+
+TEST_CASE("A page vector keeps its values across the mapped-allocation size, in growth and swap",
+          "[dem]") {
+  // From below kPageAllocMin (operator new) to above it (its own memory map) and back.
+  const std::size_t big = kPageAllocMin / sizeof(double) + 1000;
+  PageVector<double> v(10, 1.5);
+  for (std::size_t n : {big, 2 * big}) {
+    const std::size_t old = v.size();
+    v.resize(n, 2.5);
+    REQUIRE(v.size() == n);
+    CHECK(v[old - 1] == (old == 10 ? 1.5 : 2.5));
+    CHECK(v[n - 1] == 2.5);
+  }
+  CHECK(v[0] == 1.5);
+  PageVector<double> w(5, 7.0);
+  v.swap(w);
+  CHECK(v.size() == 5);
+  CHECK(w.size() == 2 * big);
+  CHECK(w[2 * big - 1] == 2.5);
+  w.resize(3);
+  w.shrink_to_fit();  // back below the size of a map
+  CHECK(w.capacity() == 3);
+  CHECK(w[0] == 1.5);
+  CHECK(w[2] == 1.5);
+}
