@@ -454,6 +454,7 @@ void add_dem_command(CLI::App& app) {
   sub->callback([args]() {
     throw CLI::RuntimeError(guarded([&]() {
       const CaseSpec c = load_case_args(args->c);
+      check_dem_step_counts(c);
       if (args->vtk_every < 0)
         throw UsageError("--vtk-every = " + std::to_string(args->vtk_every) + ": must be >= 0");
       if (args->threads < 0 || args->threads > dem::kMaxThreads)

@@ -54,6 +54,7 @@ void add_export_liggghts_command(CLI::App& app) {
   sub->callback([args]() {
     throw CLI::RuntimeError(guarded([&]() {
       const CaseSpec c = load_case_args(args->c);
+      check_dem_step_counts(c);
       // The mesh has about (r_b / tolerance) triangles: below 1e-4 r_b it runs into millions and
       // gigabytes (1e-9 m: over 10 GB before a file is written).
       const double tol = args->o.chord_tolerance_m;

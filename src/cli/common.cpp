@@ -15,6 +15,8 @@
 #include <fmt/format.h>
 
 #include "screwflow/case/case_io.hpp"
+#include "screwflow/core/geometry.hpp"
+#include "screwflow/dem/dem.hpp"
 #include "screwflow/report/atomic_file.hpp"
 #include "screwflow/report/gnuplot.hpp"
 
@@ -94,6 +96,33 @@ void check_output_directory(const std::string& path) {
     else
       p = up;
   }
+}
+
+void check_dem_step_counts(const CaseSpec& c) {
+  const dem::ContactParameters k = dem::contact_parameters(c);
+  const double dt = k.time_step_s;
+  const bool given = c.dem.time_step_s.has_value();
+  const std::string key = given ? "dem.time_step" : "dem.time_step_fraction";
+  const std::string value =
+      fmt::format("{}", given ? *c.dem.time_step_s : c.dem.time_step_fraction);
+  // What the time step is made of, for the message.
+  const std::string step =
+      given ? fmt::format("a time step of {:.4g} s against a contact time of {:.4g} s", dt,
+                          k.contact_time_s)
+            : fmt::format(
+                  "times the contact time {:.4g} s (of dem.normal_stiffness and the "
+                  "particle mass) gives a time step of {:.4g} s",
+                  k.contact_time_s, dt);
+  const double per_turn = 2 * kPi / (c.operation.speed_rad_s * dt);
+  if (!(per_turn <= kMaxDemStepsPerTurn))
+    throw InputError(c.source, key, value,
+                     fmt::format("{}: {:.3g} steps a screw turn, at most {:.0e} are allowed", step,
+                                 per_turn, kMaxDemStepsPerTurn));
+  const double per_contact = k.contact_time_s / dt;
+  if (!(per_contact <= kMaxDemStepsPerContact))
+    throw InputError(c.source, key, value,
+                     fmt::format("{}: {:.3g} steps a contact time, at most {:.0e} are allowed",
+                                 step, per_contact, kMaxDemStepsPerContact));
 }
 
 void emit(const std::string& path, const std::string& text) {

@@ -48,6 +48,14 @@ void check_output_file(const std::string& path);
 // directory). Creates nothing.
 void check_output_directory(const std::string& path);
 
+// The DEM's time step against the screw turn and the contact time, before a run or an export:
+// throws InputError when a turn takes more than kMaxDemStepsPerTurn steps or a contact more than
+// kMaxDemStepsPerContact (a tiny dem.time_step or time_step_fraction, or a huge stiffness, would
+// overflow the step counts: 1e-300 s gave -9223372036854775808 steps a turn).
+inline constexpr double kMaxDemStepsPerTurn = 1e10;
+inline constexpr double kMaxDemStepsPerContact = 1e6;
+void check_dem_step_counts(const CaseSpec& c);
+
 // Writes text atomically to path, or to stdout when path is empty or "-". Throws InputError for a
 // target that may not be written, std::runtime_error (exit status 1) when the write fails (a full
 // disk, a full or closed stdout).

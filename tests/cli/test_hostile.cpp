@@ -761,3 +761,22 @@ TEST_CASE("StandardInputAndOutputWhereTheyCannotBe", "[cli][hostile]") {
   // The case and the run table cannot both be standard input (the table was read as empty).
   expect_bad_input("batch - --table - < " + source_path("cases/paper_pd2.toml"), "both '-'");
 }
+
+TEST_CASE("DemTimeStepsThatOverflowTheStepCountsAreBadInput", "[cli][hostile]") {
+  // dem.time_step_fraction = 1e-300 gave export-liggghts a deck of -9223372036854775808 steps a
+  // turn (exit 0) and dem a message of -461168601842738816 samples; a stiffness of 1e300 m g / d_p
+  // the same through the contact time.
+  const auto dir = scratch_dir("hostile_dem_steps");
+  const std::string c = source_path("tests/dem/data/small.toml");
+  for (const std::string& set :
+       {std::string("dem.time_step_fraction=1e-300"), std::string("dem.time_step_fraction=1e-12"),
+        std::string("dem.normal_stiffness_mg_over_d=1e300")}) {
+    expect_bad_input("dem " + c + " --dry-run --set " + set, "steps a screw turn");
+    expect_bad_input("export-liggghts " + c + " --set " + set + " --out " + (dir / "d").string(),
+                     "steps a screw turn");
+  }
+  expect_bad_input("dem " + source_path("cases/paper_pd2.toml") +
+                       " --dry-run --set dem.particle_diameter=0.004 --set dem.time_step=1e-300",
+                   "dem.time_step = 1e-300");
+  CHECK(listing(dir).empty());
+}
