@@ -193,9 +193,15 @@ std::string report_table(const ValidationReport& rep) {
     for (std::size_t i = 0; i < n; ++i) {
       const auto& a = v.predictions[i];
       const auto& b = v.predictions[i + n];
-      s += fmt::format("  {:<20} {:>9.4f} {:>7.1f}% {:>9.4f} {:>7.1f}% {:>9}\n", a.closure,
-                       a.scaled_axial_velocity, 100 * a.relative_error, b.scaled_axial_velocity,
-                       100 * b.relative_error,
+      // A prediction that did not solve has no velocity and no error ("-", not 0.0000 and 0.0 %).
+      const auto cells = [](const Prediction& p) {
+        const bool solved = (p.status == Status::converged || p.status == Status::stick) &&
+                            std::isfinite(p.scaled_axial_velocity);
+        return solved ? fmt::format("{:>9.4f} {:>7.1f}%", p.scaled_axial_velocity,
+                                    100 * p.relative_error)
+                      : fmt::format("{:>9} {:>8}", "-", "-");
+      };
+      s += fmt::format("  {:<20} {} {} {:>9}\n", a.closure, cells(a), cells(b),
                        std::string(to_string(a.status)) + "/" + to_string(b.status));
     }
     if (!v.judged)

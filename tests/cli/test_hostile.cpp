@@ -780,3 +780,27 @@ TEST_CASE("DemTimeStepsThatOverflowTheStepCountsAreBadInput", "[cli][hostile]") 
                    "dem.time_step = 1e-300");
   CHECK(listing(dir).empty());
 }
+
+TEST_CASE("ValidateShowsNoNumbersForAPredictionThatFailed", "[cli][hostile]") {
+  // A garbled walls.csv fails the least-squares-dem prediction; its row read "0.0000 0.0%", a
+  // perfect match to the eye, beside the status failed/failed.
+  const auto dir = scratch_dir("hostile_validate");
+  const fs::path campaign = source_path("validation/campaign");
+  fs::copy_file(campaign / "datasets.toml", dir / "datasets.toml");
+  for (const char* d : {"pd1_mu0.3", "pd3_mu0.3", "pd5_mu0.3"})
+    fs::copy(campaign / d, dir / d, fs::copy_options::recursive);
+  write(dir / "pd3_mu0.3" / "walls.csv", "\x01garbage\n");
+  const CliRun r = run_cli("validate " + dir.string());
+  INFO(r.out << r.err);
+  REQUIRE((r.status == 0 || r.status == 1));  // 1: a case fails its tolerance, as documented
+  int failed_rows = 0;
+  std::istringstream in(r.out);
+  for (std::string l; std::getline(in, l);)
+    if (l.find("least-squares-dem") != std::string::npos &&
+        l.find("failed/failed") != std::string::npos) {
+      ++failed_rows;
+      CHECK(l.find("0.0000") == std::string::npos);
+      CHECK(l.find(" - ") != std::string::npos);
+    }
+  CHECK(failed_rows == 1);
+}
