@@ -39,7 +39,8 @@ std::vector<double> spaced(double a, double b, long n, bool log) {
   std::vector<double> p;
   for (long k = 0; k < n; ++k) {
     const double t = n == 1 ? 0.0 : static_cast<double>(k) / static_cast<double>(n - 1);
-    p.push_back(log ? a * std::pow(b / a, t) : a + (b - a) * t);
+    // In logarithms: b / a overflows for 1e-300 and 1e300.
+    p.push_back(log ? std::exp(std::log(a) + t * (std::log(b) - std::log(a))) : a + (b - a) * t);
   }
   p.front() = a;
   p.back() = b;

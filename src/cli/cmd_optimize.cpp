@@ -4,6 +4,7 @@
 // speed that delivers it.
 
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -45,12 +46,10 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 
 double parse_number(const std::string& opt, const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
+  // strtod, not stod: stod throws for a subnormal number (1e-310), which is a number.
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (!text.empty() && end == text.c_str() + text.size()) return v;
   throw InputError("(command line)", opt, text, "must be a number");
 }
 
@@ -74,7 +73,7 @@ std::vector<design::DesignVariable> variables(const OptimizeArgs& a) {
     const auto eq = b.find('=');
     const std::string name = eq == std::string::npos ? "" : b.substr(0, eq);
     const auto parts = split(eq == std::string::npos ? b : b.substr(eq + 1), ',');
-    if (parts.size() != 2)
+    if (parts.size() != 2 || (eq != std::string::npos && name.empty()))
       throw InputError("(command line)", "--bounds", b, "must be LO,HI or VAR=LO,HI");
     std::size_t i = 0;
     if (name.empty()) {

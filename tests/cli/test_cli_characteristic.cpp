@@ -51,6 +51,20 @@ TEST_CASE("CharacteristicLogSpacingIsEvenInLnP", "[cli][characteristic]") {
       asked_pressures(characteristic_json(feeder() + " --outlet-pressure 1e3:1e5:5:lin"));
   REQUIRE(q.size() == 5);
   for (std::size_t k = 1; k < q.size(); ++k) CHECK(q[k] - q[k - 1] == Approx(24750.0));
+  // A range of 600 decades: B / A overflowed and the last pressure was inf (exit 2, "outlet
+  // pressure = inf" blamed on the case file); it is spaced in logarithms. Most of its points fail
+  // (exit 1), each at the pressure asked for.
+  {
+    const CliRun r =
+        run_cli("characteristic " + feeder() + " --outlet-pressure 1e-300:1e300:3:log --json");
+    INFO(r.err);
+    CHECK(r.status == 1);
+    const std::vector<double> wide = asked_pressures(nlohmann::json::parse(r.out));
+    REQUIRE(wide.size() == 3);
+    CHECK(wide[0] == 1e-300);
+    CHECK(wide[1] == Approx(1.0).epsilon(1e-12));
+    CHECK(wide[2] == 1e300);
+  }
   for (const std::string bad : {"1e2:1e6:20:logs", "1e2:1e6:20:", "1e2:1e6", "-1:1e6:20:log"}) {
     INFO(bad);
     const CliRun r = run_cli("characteristic " + feeder() + " --outlet-pressure " + bad);

@@ -650,6 +650,12 @@ TEST_CASE("NumbersAtTheEdgesOfTheDoubleRangeAreValuesOrBadInput", "[cli][hostile
                    "--max-power");
   expect_bad_input("optimize " + c + " --min-discharge inf", "--min-discharge");
   expect_bad_input("optimize " + c + " --xtol inf", "--xtol");
+  // --bounds: a subnormal bound was "must be a number"; "=LO,HI" (no name) was taken.
+  const CliRun tiny =
+      run_cli("optimize " + c + " --vary friction.shaft --bounds 1e-310,0.5 --json");
+  INFO(tiny.err);
+  CHECK(tiny.status == 0);
+  expect_bad_input("optimize " + c + " --bounds =1,2", "must be LO,HI or VAR=LO,HI");
   // dem: checkpoint intervals and stops that mean nothing were taken (nan, -1, -2).
   const std::string small = source_path("tests/dem/data/small.toml");
   const std::string out = " --out " + (dir / "dem").string();
