@@ -40,8 +40,8 @@ void move_wall_margins(PairBatch& pb, int i0, int i1) {
 }
 
 // push_back with growth by a quarter (not doubling): the record lists are long and kept.
-template <class T>
-inline void push(std::vector<T>& v, const T& x) {
+template <class V, class T>
+inline void push(V& v, const T& x) {
   if (v.size() == v.capacity()) v.reserve(v.size() + v.size() / 4 + 64);
   v.push_back(x);
 }
@@ -271,8 +271,7 @@ void System::pair_forces_impl(int tid) {
   PairBatch& b = batch_[tid];
   const bool avx2 = pair_kernel_has_avx2();  // the kernel's build for this processor
   // Thread 0 records into the result directly, the others into their own lists (appended after).
-  std::vector<PairRecord>* rec =
-      Record ? (tid == 0 ? &pair_rec_ : &thread_pair_rec_[tid]) : nullptr;
+  PageVector<PairRecord>* rec = Record ? (tid == 0 ? &pair_rec_ : &thread_pair_rec_[tid]) : nullptr;
   if (Record) rec->clear();
   double mr = 0;
   // Pass 3's running sum for slot cur (its own forces, added to its output when the next slot

@@ -696,6 +696,11 @@ void System::step(bool record) {
     diag_.escaped += thread_escaped_[t];
   }
   if (record) {
+    // The other threads' records appended to thread 0's, the pairs' array grown once to a
+    // sixteenth above the total (insert alone may double it; the pair records are the largest).
+    std::size_t pairs = pair_rec_.size();
+    for (int t = 1; t < threads_; ++t) pairs += thread_pair_rec_[t].size();
+    if (pairs > pair_rec_.capacity()) pair_rec_.reserve(pairs + pairs / 16);
     for (int t = 1; t < threads_; ++t) {
       wall_rec_.insert(wall_rec_.end(), thread_wall_rec_[t].begin(), thread_wall_rec_[t].end());
       pair_rec_.insert(pair_rec_.end(), thread_pair_rec_[t].begin(), thread_pair_rec_[t].end());

@@ -155,7 +155,7 @@ class System {
   // Recorded data (valid after step(true)): every wall contact (particle order of the slots) and
   // every touching pair of this step's force evaluation.
   const std::vector<WallRecord>& wall_records() const { return wall_rec_; }
-  const std::vector<PairRecord>& pair_records() const { return pair_rec_; }
+  const PageVector<PairRecord>& pair_records() const { return pair_rec_; }
   // Entries of the neighbour list (pairs within R_i + R_j + skin at the last build).
   std::size_t list_entries() const {
     return start_.empty() ? 0 : static_cast<std::size_t>(start_[n_]);
@@ -286,9 +286,9 @@ class System {
   // Each thread's batch of touching pairs for the contact kernel.
   std::vector<PairBatch> batch_;
   std::vector<std::vector<WallRecord>> thread_wall_rec_;
-  std::vector<std::vector<PairRecord>> thread_pair_rec_;
+  std::vector<PageVector<PairRecord>> thread_pair_rec_;
   std::vector<WallRecord> wall_rec_;
-  std::vector<PairRecord> pair_rec_;
+  PageVector<PairRecord> pair_rec_;
   // The worker team, owned. Copying a slot gives an empty one, so the System's own copies need no
   // member list.
   class TeamSlot {
