@@ -247,6 +247,10 @@ void read_model(Section s, const std::string& case_dir, ModelOptions& m) {
       s.string_or("pressure_scale", "given", {"given", "centrifugal"}) == "centrifugal";
   m.nonlocal_amplitude = s.number_or("nonlocal_amplitude", 0.0);
   s.require_non_negative("nonlocal_amplitude", m.nonlocal_amplitude);
+  // Measured amplitudes of spheres are 0.4 - 1 (Kamrin and Koval 2012); at 1e5 and above the
+  // sheared solver ran for minutes before it failed.
+  s.require_range("nonlocal_amplitude", m.nonlocal_amplitude, 0.0, kMaxNonlocalAmplitude, false,
+                  false);
   const std::string wall_law =
       s.string_or("wall_law", "contact", {"contact", "layer", "layer-rate"});
   m.wall_layer_law = wall_law != "contact";

@@ -111,6 +111,10 @@ TEST_CASE("EveryKindOfBadCaseFileIsRejectedWithStatusTwo", "[cli][hardening]") {
        replace(g, "\"isotropic\"", "\"isotropc\""),
        {"model.closure", "isotropic"}},
       {"too few nodes", g + "nodes = 1\n", {"model.nodes"}},
+      // The sheared solver ran for minutes at 1e5 before it failed.
+      {"nonlocal amplitude beyond 100",
+       g + "nonlocal_amplitude = 1e5\n",
+       {"model.nonlocal_amplitude", "[0, 100]"}},
       {"name not a string", "name = 3\n" + replace(g, "name = \"catalogue\"\n", ""), {"name"}},
       {"bad size distribution",
        g + "[dem]\nsize_distribution = [[1.0, 0.5]]\n",

@@ -28,7 +28,8 @@ class InputError : public std::runtime_error {
 inline constexpr std::size_t kMaxCaseFileBytes = std::size_t{16} << 20;  // case files: 16 MiB
 // Data files: CSV priors, walls.csv and the other DEM result files, LIGGGHTS dumps and logs: 1 GiB.
 inline constexpr std::size_t kMaxDataFileBytes = std::size_t{1} << 30;
-inline constexpr std::size_t kMaxNameBytes = 200;  // the case's name
+inline constexpr std::size_t kMaxNameBytes = 200;     // the case's name
+inline constexpr double kMaxNonlocalAmplitude = 100;  // model.nonlocal_amplitude in [0, 100]
 // The source name of a case read from standard input (load_case("-")).
 inline constexpr const char* kStdinSource = "<stdin>";
 
