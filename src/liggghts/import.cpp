@@ -141,6 +141,15 @@ std::vector<Row> read_dump(const std::string& path, long long& step) {
     for (double& f : r.f_screw) in >> f;
     for (double& s : r.s) in >> s;
     if (!in) bad_run(path, "(truncated)", "must hold NUMBER OF ATOMS rows");
+    // A radius <= 0 (or huge) or an infinite number would be averaged into the fields unseen.
+    bool finite = std::isfinite(r.radius);
+    for (const double* a : {r.x, r.v, r.f_barrel, r.f_screw})
+      for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(a[k]);
+    for (double s : r.s) finite = finite && std::isfinite(s);
+    if (!finite || !(r.radius > 0 && r.radius < 1e3))
+      bad_run(path, "(atom " + std::to_string(&r - rows.data() + 1) + ")",
+              "must have a radius in (0, 1000) m and finite positions, velocities, forces and "
+              "stresses");
   }
   return rows;
 }

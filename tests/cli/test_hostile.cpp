@@ -810,3 +810,27 @@ TEST_CASE("ValidateShowsNoNumbersForAPredictionThatFailed", "[cli][hostile]") {
     }
   CHECK(failed_rows == 1);
 }
+
+TEST_CASE("LiggghtsDumpRowsWithANegativeRadiusAreBadInput", "[cli][hostile]") {
+  // A dump row with radius -1 was averaged in (a negative volume in the solid fraction), exit 0.
+  const auto dir = scratch_dir("hostile_dump_rows");
+  write(dir / "d.toml", bundled("paper_pd2.toml", "name = \"d\"") +
+                            "[dem]\nparticle_diameter = 0.004\nturns_average = 1\n");
+  const std::string deck = (dir / "deck").string();
+  REQUIRE(run_cli("export-liggghts " + (dir / "d.toml").string() + " --out " + deck +
+                  " --fill-steps 10 --settle-steps 10 --run-steps 20")
+              .status == 0);
+  const auto meta = nlohmann::json::parse(slurp(deck + "/screwflow_export.json"));
+  const std::string dump = deck + "/post/particles_" +
+                           std::to_string(meta["average_start_step"].get<long long>()) + ".dump";
+  const std::string header =
+      "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff pp\n-1 1\n-1 1\n0 1\n"
+      "ITEM: ATOMS id radius x y z vx vy vz omegax omegay omegaz f_force_wbarrel[1] "
+      "f_force_wbarrel[2] f_force_wbarrel[3] f_force_wscrew[1] f_force_wscrew[2] "
+      "f_force_wscrew[3] c_str[1] c_str[2] c_str[3] c_str[4] c_str[5] c_str[6]\n";
+  write(dump, header + "1 -1 0.01 0 0.01 0 0 0.1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n");
+  expect_bad_input("import-liggghts " + deck + " --case " + (dir / "d.toml").string() + " --out " +
+                       (dir / "res").string(),
+                   "(atom 1): must have a radius in (0, 1000) m");
+  CHECK_FALSE(fs::exists(dir / "res"));
+}
