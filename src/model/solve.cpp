@@ -215,6 +215,16 @@ CapacitySolve solve_for_capacity(const CaseSpec& c, double target, bool volumetr
       return out;
     }
     out.spec.operation.speed_rad_s *= target / q;
+    // 1e308 t/h: no speed (in rad/s and in rpm) is a number.
+    if (!std::isfinite(out.spec.operation.speed_rad_s * 60 / (2 * kPi))) {
+      out.met = false;
+      out.message = fmt::format(
+          "the capacity {:.6g} {} cannot be met: at {:.6g} rpm the discharge is {:.6g} {}, and "
+          "the speed that would deliver it is beyond the range of numbers",
+          target, unit, c.operation.speed_rad_s * 60 / (2 * kPi), q, unit);
+      out.spec = c;
+      return out;
+    }
     out.result = solve(out.spec);
   }
   out.met = false;

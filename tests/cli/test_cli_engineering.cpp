@@ -144,6 +144,12 @@ TEST_CASE("ACapacityThatCannotBeMetIsAFailureAndABadOneIsBadInput", "[cli][engin
   CHECK_THAT(r.err, Catch::Contains("stick"));
 
   const std::string c = write_case(d, case_text(0.3, 0.3, "isotropic"));
+  // A capacity no finite speed delivers: the message said "at -nan rpm ... a discharge of -nan".
+  const CliRun huge = run_cli("solve " + c + " --capacity 1e308t/h");
+  CHECK(huge.status == 1);
+  CHECK(huge.out.empty());
+  CHECK_THAT(huge.err, Catch::Contains("cannot be met") && Catch::Contains("beyond the range"));
+  CHECK_THAT(huge.err, !Catch::Contains("nan"));
   for (const std::string bad : {"40", "t/h", "40t/hr", "40T/H", "-5t/h", "0t/h", "1e999t/h",
                                 "nan t/h", "0x10t/h", "40 kg / h", "40m^3/h"}) {
     INFO(bad);
