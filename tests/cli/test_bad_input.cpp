@@ -111,6 +111,10 @@ TEST_CASE("EveryKindOfBadCaseFileIsRejectedWithStatusTwo", "[cli][hardening]") {
        replace(g, "\"isotropic\"", "\"isotropc\""),
        {"model.closure", "isotropic"}},
       {"too few nodes", g + "nodes = 1\n", {"model.nodes"}},
+      // Solved, then refused as "the result holds a non-finite number" (exit 1).
+      {"a head whose pressure overflows",
+       replace(g, "speed_rpm = 60", "speed_rpm = 60\ninlet_head = 1e308"),
+       {"operation.inlet_head", "infinite barrel pressure"}},
       // The sheared solver ran for minutes at 1e5 before it failed.
       {"nonlocal amplitude beyond 100",
        g + "nonlocal_amplitude = 1e5\n",
