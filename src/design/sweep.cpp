@@ -30,6 +30,8 @@ std::vector<double> SweepAxis::values() const {
 }
 
 namespace {
+constexpr double kMaxSweepPoints = 1e5;
+
 void check_axis(const SweepAxis& a, const char* option) {
   if (a.points < 1 || a.points > 100000)
     throw InputError("(command line)", option, std::to_string(a.points),
@@ -43,6 +45,16 @@ std::vector<SweepPoint> run_sweep(const CaseSpec& base, const SweepSpec& spec) {
   if (spec.param2) check_axis(*spec.param2, "--points2");
   const std::vector<Closure> closures =
       spec.closures.empty() ? std::vector<Closure>{base.model.closure} : spec.closures;
+  // Every point is built and its result kept before the table is written, about 15 kB each
+  // (1e5 points: 1.5 GB): 100000 x 100000 points were std::bad_alloc, or the machine's memory.
+  const double total = static_cast<double>(closures.size()) * spec.param.points *
+                       (spec.param2 ? spec.param2->points : 1);
+  if (total > kMaxSweepPoints)
+    throw InputError("(command line)", spec.param2 ? "--points2" : "--points",
+                     fmt::format("{:.0f} points in all", total),
+                     fmt::format("a sweep has at most {:.0f} points (closures x --points x "
+                                 "--points2)",
+                                 kMaxSweepPoints));
   const std::vector<double> v1 = spec.param.values();
   const std::vector<double> v2 = spec.param2 ? spec.param2->values() : std::vector<double>{0.0};
   const std::string k1 = canonical_key(spec.param.key);

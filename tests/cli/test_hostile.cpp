@@ -834,3 +834,28 @@ TEST_CASE("LiggghtsDumpRowsWithANegativeRadiusAreBadInput", "[cli][hostile]") {
                    "(atom 1): must have a radius in (0, 1000) m");
   CHECK_FALSE(fs::exists(dir / "res"));
 }
+
+TEST_CASE("SweepsAndGridsTooLargeToHoldAreBadInput", "[cli][hostile]") {
+  // Every point is built and kept before anything is written: a 100000 x 100000 sweep and a
+  // 13-variable optimize grid (3^13 points) were std::bad_alloc or the machine's memory.
+  const std::string c = source_path("cases/friction_isotropic.toml");
+  expect_bad_input("sweep " + c +
+                       " --param geometry.pitch_ratio --from 1 --to 3 --points 100000 --param2 "
+                       "friction.barrel --from2 0.1 --to2 0.5 --points2 100000",
+                   "at most 100000 points");
+  expect_bad_input("sweep " + c +
+                       " --param geometry.pitch_ratio --from 1 --to 3 --points 100000 --closures "
+                       "frictionless,isotropic",
+                   "at most 100000 points");
+  std::string vary = "geometry.pitch_ratio", bounds = " --bounds 1,3";
+  for (const char* k : {"friction.barrel", "friction.shaft", "friction.flight",
+                        "material.solid_fraction", "geometry.shaft_ratio", "operation.speed_rpm",
+                        "model.lateral_stress_ratio", "material.particle_density"}) {
+    vary += std::string(",") + k;
+    bounds += std::string(" --bounds ") + k + "=" +
+              (std::string(k) == "material.particle_density" ? "2000,3000"
+               : std::string(k) == "operation.speed_rpm"     ? "50,60"
+                                                             : "0.2,0.3");
+  }
+  expect_bad_input("optimize " + c + " --vary " + vary + bounds, "at most 8");
+}
