@@ -158,6 +158,7 @@ int run_batch(const BatchArgs& a) {
   const std::vector<BatchRow> rows = parse_batch_table(read_table(a.table), a.table);
   const bool to_file = !a.out.empty() && a.out != "-";
   if (a.resume && !to_file) throw UsageError("--resume needs --out FILE");
+  check_outputs_apart({{"case", a.c.path}, {"--table", a.table}}, {{"--out", a.out}});
   struct stat st {};
   const bool exists = to_file && ::stat(a.out.c_str(), &st) == 0;
   if (exists && !S_ISREG(st.st_mode))

@@ -216,6 +216,9 @@ void add_characteristic_command(CLI::App& app) {
       const CaseSpec c = load_case_args(args->c);
       for (const std::string* out : {&args->csv, &args->plot, &args->script})
         check_output_file(*out);
+      check_outputs_apart(
+          {{"case", args->c.path}, {"model.prior", c.model.prior_path}},
+          {{"--csv", args->csv}, {"--plot", args->plot}, {"--script", args->script}});
       if (args->range.empty()) {
         range = automatic_range(c, args->points);
         note(fmt::format("characteristic: outlet pressures {:.6g} to {:.6g} Pa, {} points{}",

@@ -139,6 +139,8 @@ void add_convey_command(CLI::App& app) {
       if (!args->plot.empty()) format = plot_format_for(args->plot);  // before any work
       const CaseSpec c = load_case_args(args->c);
       for (const std::string* f : {&args->out, &args->csv, &args->plot}) check_output_file(*f);
+      check_outputs_apart({{"case", args->c.path}, {"model.prior", c.model.prior_path}},
+                          {{"--out", args->out}, {"--csv", args->csv}, {"--plot", args->plot}});
       ConveyOptions o;
       o.profile_points = args->points;
       const ConveyResult r = convey(c, o);

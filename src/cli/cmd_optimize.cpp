@@ -163,6 +163,8 @@ void add_optimize_command(CLI::App& app) {
         target = parse_capacity("--target-capacity", a->target_capacity);
       const CaseSpec base = load_case_args(a->c);
       check_output_file(a->out);
+      check_outputs_apart({{"case", a->c.path}, {"model.prior", base.model.prior_path}},
+                          {{"--out", a->out}});
       design::OptimizeOptions o;
       o.objective = design::parse_objective(
           target && !sub->count("--objective") ? std::string("power") : a->objective);

@@ -59,6 +59,8 @@ void add_solve_command(CLI::App& app) {
       CaseSpec c = load_case_args(args->c);
       check_output_file(args->out);
       check_output_file(args->out_fields);
+      check_outputs_apart({{"case", args->c.path}, {"model.prior", c.model.prior_path}},
+                          {{"--out", args->out}, {"--out-fields", args->out_fields}});
       if (!args->out_fields.empty() && c.model.kinematics != Kinematics::sheared)
         throw InputError(c.source, "model.kinematics", to_string(c.model.kinematics),
                          "--out-fields needs model.kinematics = \"sheared\" (the rigid plug has "

@@ -186,6 +186,8 @@ void add_sweep_command(CLI::App& app) {
       if (!a->plot.empty()) design::plot_terminal_for(a->plot);  // bad extension: fail before work
       check_output_file(a->csv);
       check_output_file(a->plot);
+      check_outputs_apart({{"case", a->c.path}, {"model.prior", base.model.prior_path}},
+                          {{"--csv", a->csv}, {"--plot", a->plot}});
       std::vector<design::SweepPoint> pts;
       try {
         pts = design::run_sweep(base, spec);

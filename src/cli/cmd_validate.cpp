@@ -235,6 +235,7 @@ void add_validate_command(CLI::App& app) {
       if (!args->plot.empty()) format = plot_format_for(args->plot);  // before any work
       check_output_file(args->out);
       check_output_file(args->plot);
+      check_outputs_apart({}, {{"--out", args->out}, {"--plot", args->plot}});
       const ValidationReport rep = validate_campaign(args->dir);
       const nlohmann::json j = report_json(rep);
       require_finite(j);

@@ -125,6 +125,43 @@ void check_dem_step_counts(const CaseSpec& c) {
                                  step, per_contact, kMaxDemStepsPerContact));
 }
 
+namespace {
+bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ea, eb;
+  const bool both = fs::exists(a, ea) && fs::exists(b, eb);
+  if (both) {
+    // A device or FIFO (/dev/null twice, /dev/stdout) is written through, never replaced.
+    if (!fs::is_regular_file(a, ea) || !fs::is_regular_file(b, eb)) return false;
+    std::error_code e;
+    const bool eq = fs::equivalent(a, b, e);
+    if (!e) return eq;
+  }
+  std::error_code ca, cb;
+  const fs::path pa = fs::weakly_canonical(a, ca), pb = fs::weakly_canonical(b, cb);
+  if (ca || cb) return fs::path(a).lexically_normal() == fs::path(b).lexically_normal();
+  return pa == pb;
+}
+}  // namespace
+
+void check_outputs_apart(const std::vector<NamedPath>& inputs,
+                         const std::vector<NamedPath>& outputs) {
+  const auto named = [](const NamedPath& p) { return !p.second.empty() && p.second != "-"; };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    if (!named(outputs[i])) continue;
+    for (const NamedPath& in : inputs)
+      if (named(in) && same_file(in.second, outputs[i].second))
+        throw UsageError(fmt::format("{} '{}' is the {} '{}': the output would replace its input",
+                                     outputs[i].first, outputs[i].second, in.first, in.second));
+    for (std::size_t k = 0; k < i; ++k)
+      if (named(outputs[k]) && same_file(outputs[k].second, outputs[i].second))
+        throw UsageError(
+            fmt::format("{} '{}' and {} '{}' are the same file: one output would "
+                        "replace the other",
+                        outputs[k].first, outputs[k].second, outputs[i].first, outputs[i].second));
+  }
+}
+
 void emit(const std::string& path, const std::string& text) {
   if (path.empty() || path == "-") {
     const bool ok = std::fwrite(text.data(), 1, text.size(), stdout) == text.size();

@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -55,6 +56,14 @@ void check_output_directory(const std::string& path);
 inline constexpr double kMaxDemStepsPerTurn = 1e10;
 inline constexpr double kMaxDemStepsPerContact = 1e6;
 void check_dem_step_counts(const CaseSpec& c);
+
+// A file named by (option, path), e.g. {"case", "x.toml"} or {"--out", "r.json"}.
+using NamedPath = std::pair<std::string, std::string>;
+// Throws UsageError when an output names the same file as an input or another output (after
+// symbolic links, or the same name when it does not exist yet): `solve x.toml --out x.toml`
+// replaced the case with its result. "" and "-" are skipped.
+void check_outputs_apart(const std::vector<NamedPath>& inputs,
+                         const std::vector<NamedPath>& outputs);
 
 // Writes text atomically to path, or to stdout when path is empty or "-". Throws InputError for a
 // target that may not be written, std::runtime_error (exit status 1) when the write fails (a full

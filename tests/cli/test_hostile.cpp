@@ -859,3 +859,31 @@ TEST_CASE("SweepsAndGridsTooLargeToHoldAreBadInput", "[cli][hostile]") {
   }
   expect_bad_input("optimize " + c + " --vary " + vary + bounds, "at most 8");
 }
+
+TEST_CASE("AnOutputOntoItsOwnInputOrAnotherOutputIsBadInput", "[cli][hostile]") {
+  // solve x.toml --out x.toml replaced the case file with its JSON result; batch --force over its
+  // own --table emptied the table; convey --out f --csv f kept only the CSV.
+  const auto dir = scratch_dir("hostile_same_file");
+  const std::string own = slurp(source_path("cases/paper_pd2.toml"));
+  write(dir / "x.toml", own);
+  fs::create_symlink("x.toml", dir / "link.json");
+  write(dir / "t.csv", "friction.barrel\n0.3\n");
+  const std::string x = (dir / "x.toml").string(), t = (dir / "t.csv").string();
+  const std::string conv = source_path("cases/conveyor_backpressure.toml");
+  const std::string f = (dir / "f").string();
+  expect_bad_input("solve " + x + " --out " + x, "would replace its input");
+  expect_bad_input("solve " + x + " --out " + (dir / "link.json").string(), "is the case");
+  expect_bad_input("sweep " + x + " --param friction.shaft --from 0 --to 1 --points 2 --csv " + x,
+                   "would replace its input");
+  expect_bad_input("optimize " + x + " --out " + x, "would replace its input");
+  expect_bad_input("batch " + x + " --table " + t + " --out " + t + " --force", "is the --table");
+  expect_bad_input("convey " + conv + " --out " + f + " --csv " + f, "are the same file");
+  expect_bad_input("characteristic " + conv + " --outlet-pressure 2000:4000:3 --csv " + f +
+                       " --script " + dir.string() + "/./f",
+                   "are the same file");
+  CHECK(slurp(x) == own);
+  CHECK(slurp(t) == "friction.barrel\n0.3\n");
+  CHECK_FALSE(fs::exists(f));
+  // A device is written through, not replaced: /dev/null twice is fine.
+  CHECK(run_cli("convey " + conv + " --out /dev/null --csv /dev/null").status == 0);
+}
