@@ -65,6 +65,8 @@ void add_export_liggghts_command(CLI::App& app) {
             "{:.3g} m (a finer mesh has millions of triangles)",
             tol, finest));
       check_output_directory(args->out);
+      // --force replaces the directory with everything in it: not the case being exported.
+      check_not_inside(args->out, {{"the case file", args->c.path}});
       const liggghts::Deck deck = liggghts::make_deck(c, args->o);
       liggghts::write_deck(deck, args->out, args->force);
       const auto& p = deck.plan;

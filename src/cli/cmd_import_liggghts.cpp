@@ -45,6 +45,7 @@ void add_import_liggghts_command(CLI::App& app) {
     throw CLI::RuntimeError(guarded([&]() {
       const CaseSpec c = load_case_args(args->c);
       check_output_directory(args->out);  // before the dumps are read
+      check_not_inside(args->out, {{"the case file", args->c.path}, {"the deck", args->run_dir}});
       const liggghts::ImportResult r = liggghts::import_liggghts(c, args->run_dir);
       liggghts::write_import_outputs(c, r, args->out, args->force);
       std::cout << "import-liggghts: " << one_line(args->out) << ": " << r.particles

@@ -162,6 +162,23 @@ void check_outputs_apart(const std::vector<NamedPath>& inputs,
   }
 }
 
+void check_not_inside(const std::string& dir, const std::vector<NamedPath>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code e1;
+  const fs::path out = fs::weakly_canonical(dir, e1);
+  if (e1) return;
+  for (const auto& [what, path] : inputs) {
+    if (path.empty() || path == "-") continue;
+    std::error_code e2;
+    const fs::path in = fs::weakly_canonical(path, e2);
+    if (e2) continue;
+    const fs::path rel = in.lexically_relative(out);
+    if (!rel.empty() && *rel.begin() != "..")
+      throw UsageError("--out " + dir + ": holds " + what + " " + path +
+                       ", which replacing the directory would delete; choose another --out");
+  }
+}
+
 void emit(const std::string& path, const std::string& text) {
   if (path.empty() || path == "-") {
     const bool ok = std::fwrite(text.data(), 1, text.size(), stdout) == text.size();

@@ -65,6 +65,10 @@ using NamedPath = std::pair<std::string, std::string>;
 void check_outputs_apart(const std::vector<NamedPath>& inputs,
                          const std::vector<NamedPath>& outputs);
 
+// Throws UsageError when an input (a file or directory) lies in or is the output directory dir,
+// which --force replaces as a whole. "-" is skipped.
+void check_not_inside(const std::string& dir, const std::vector<NamedPath>& inputs);
+
 // Writes text atomically to path, or to stdout when path is empty or "-". Throws InputError for a
 // target that may not be written, std::runtime_error (exit status 1) when the write fails (a full
 // disk, a full or closed stdout).

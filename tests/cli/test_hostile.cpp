@@ -884,6 +884,15 @@ TEST_CASE("AnOutputOntoItsOwnInputOrAnotherOutputIsBadInput", "[cli][hostile]") 
   CHECK(slurp(x) == own);
   CHECK(slurp(t) == "friction.barrel\n0.3\n");
   CHECK_FALSE(fs::exists(f));
+  // export-liggghts --force replaced a deck directory with the case file in it, deleting the case.
+  const std::string small = slurp(source_path("tests/dem/data/small.toml"));
+  fs::create_directory(dir / "deck");
+  write(dir / "deck" / "c.toml", small);
+  write(dir / "deck" / "screwflow_export.json", "{}");
+  expect_bad_input("export-liggghts " + (dir / "deck" / "c.toml").string() + " --out " +
+                       (dir / "deck").string() + " --force",
+                   "holds the case file");
+  CHECK(slurp((dir / "deck" / "c.toml").string()) == small);
   // A device is written through, not replaced: /dev/null twice is fine.
   CHECK(run_cli("convey " + conv + " --out /dev/null --csv /dev/null").status == 0);
 }
