@@ -122,3 +122,33 @@ TEST_CASE("DemAndConveyorSectionsAreRead", "[io]") {
   CHECK(error_of(text, {"dem.size_distribution=[[1.0, 0.5]]"}).rule() ==
         "number fractions must sum to 1");
 }
+
+TEST_CASE("TOML keys of too many dotted parts are refused before parsing", "[case][toml]") {
+  const auto rule_of = [](const std::string& text) -> std::string {
+    try {
+      check_toml_nesting(text, "t.toml");
+    } catch (const InputError& e) {
+      CHECK(e.file() == "t.toml");
+      return e.rule();
+    }
+    return "";
+  };
+  std::string key = "a";
+  for (std::size_t k = 1; k < kMaxTomlKeyParts; ++k) key += ".a";  // kMaxTomlKeyParts parts
+  CHECK(rule_of("[" + key + "]\n").empty());
+  CHECK(rule_of(key + " = 1\n").empty());
+  CHECK_THAT(rule_of("x = 1\n[" + key + ".a]\n"),
+             Catch::Contains("line 2") && Catch::Contains("dotted parts"));
+  CHECK_THAT(rule_of(key + ".a = 1\n"), Catch::Contains("line 1"));
+  // Dots in strings, comments and values are no key parts.
+  const std::string dots(1000, '.');
+  CHECK(rule_of("name = \"" + dots + "\"\n").empty());
+  CHECK(rule_of("name = '" + dots + "'\n").empty());
+  CHECK(rule_of("name = \"\"\"\n" + dots + "\n\"\"\"\n").empty());
+  CHECK(rule_of("# " + dots + "\nx = 1\n").empty());
+  std::string floats = "x = [";
+  for (int k = 0; k < 1000; ++k) floats += "1.5, ";
+  CHECK(rule_of(floats + "2.5]\n").empty());
+  // A quoted key part with dots inside counts as one part.
+  CHECK(rule_of("\"" + dots + "\" = 1\n").empty());
+}

@@ -82,3 +82,13 @@ TEST_CASE("read_walls_csv_rows reads a file and refuses a missing one", "[case][
     CHECK(e.file() == path);
   }
 }
+
+TEST_CASE("a subnormal walls.csv cell is a number, an overflowing one is not finite",
+          "[case][walls_csv]") {
+  // std::stod threw for 1e-310 and the cell was "must be a number".
+  const auto rows = parse_walls_csv_rows(kHead + "barrel,0.01,1e-310,0,0,1\n", "w.csv");
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0].pressure_pa > 0);
+  CHECK(rows[0].pressure_pa < 1e-300);
+  CHECK_THAT(rule_of(kHead + "barrel,0.01,1e999,0,0,1\n"), Catch::Contains("must be finite"));
+}
