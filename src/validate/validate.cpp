@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 
@@ -165,8 +166,32 @@ ValidationReport validate_campaign(const std::string& directory) {
 
   std::vector<Loaded> data;
   std::vector<fs::path> dirs;
-  for (const auto& e : fs::directory_iterator(directory))
-    if (e.is_directory() && fs::exists(e.path() / "summary.json")) dirs.push_back(e.path());
+  // Without exceptions: a symbolic-link loop among the entries was an uncaught filesystem_error.
+  std::error_code list_ec;
+  for (fs::directory_iterator it(directory, list_ec), end; !list_ec && it != end;
+       it.increment(list_ec)) {
+    std::error_code e1, e2;
+    if (it->is_directory(e1) && fs::exists(it->path() / "summary.json", e2))
+      dirs.push_back(it->path());
+  }
+  if (list_ec)
+    throw InputError(directory, "(directory)", "", "cannot be listed: " + list_ec.message());
+  // A dataset's name is printed in the report: control characters (an escape sequence, a
+  // newline) would reach the terminal.
+  for (const auto& d : dirs) {
+    const std::string name = d.filename().string();
+    std::string shown;
+    bool control = false;
+    for (unsigned char ch : name) {
+      control = control || ch < 0x20 || ch == 0x7f;
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", static_cast<unsigned>(ch));
+      shown += ch < 0x20 || ch == 0x7f ? std::string(hex) : std::string(1, static_cast<char>(ch));
+    }
+    if (control)
+      throw InputError(d.parent_path().string(), "(dataset name)", shown,
+                       "must be printable: no control characters (newline, tab, escape ...)");
+  }
   std::sort(dirs.begin(), dirs.end());
   for (const auto& d : dirs) {
     Loaded l;
