@@ -205,6 +205,19 @@ int main(int argc, char** argv) {
           "  phases ns/particle-step: kick+drift %.1f  list %.1f  pairs %.1f  finish %.1f\n",
           1e9 * ph.kick_drift / work, 1e9 * ph.list / work, 1e9 * ph.pairs / work,
           1e9 * ph.finish / work);
+      // Each thread's work and waits per phase (ns per particle-step of the whole system), and
+      // thread 0's serial time outside the phases.
+      for (int q = 0; q < threads; ++q) {
+        const ThreadSeconds& ts = t.thread_seconds(q);
+        std::printf(
+            "  thread %d work/wait ns/particle-step: kick+drift %.2f/%.2f  list %.2f/%.2f  pairs "
+            "%.2f/%.2f  finish %.2f/%.2f",
+            q, 1e9 * ts.work[0] / work, 1e9 * ts.wait[0] / work, 1e9 * ts.work[1] / work,
+            1e9 * ts.wait[1] / work, 1e9 * ts.work[2] / work, 1e9 * ts.wait[2] / work,
+            1e9 * ts.work[3] / work, 1e9 * ts.wait[3] / work);
+        if (q == 0) std::printf("  serial %.2f", 1e9 * ts.serial / work);
+        std::printf("\n");
+      }
       std::fflush(stdout);
     }
   }

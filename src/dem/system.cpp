@@ -30,6 +30,13 @@ inline void cpu_relax() {
 // waiting thread at most this much of a core.
 constexpr auto kSpin = std::chrono::microseconds(40);
 
+// The steady clock in nanoseconds (the phase timers).
+inline long long now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 // Sizes v for m values: an eighth above when it grows, trimmed (trim) when a quarter above. The
 // old contents are not kept: the old array is freed before the new one is made, so that the two
 // are never held at once (the peak memory of a growing list).
@@ -229,6 +236,8 @@ void System::alloc_thread_arrays() {
   thread_max_.assign(T, 0.0);
   thread_disp_.assign(T, 0.0);
   thread_escaped_.assign(T, 0);
+  thread_sec_.assign(T, ThreadSeconds());
+  thread_finish_ns_.assign(T, 0);
   thread_wall_rec_.resize(T);
   thread_pair_rec_.resize(T);
   batch_.resize(T);
@@ -249,12 +258,26 @@ void System::sync(int T) {
 }
 
 template <class F>
-void System::parts(int tid, int T, bool solo, F&& part) {
+void System::parts(int tid, int T, bool solo, int phase, F&& part) {
+  ThreadSeconds& ts = thread_sec_[tid];
+  const long long t0 = now_ns();
   if (solo) {
     for (int t = 0; t < T; ++t) part(t);
+    ts.work[phase] += 1e-9 * static_cast<double>(now_ns() - t0);
   } else {
     part(tid);
+    const long long t1 = now_ns();
     sync(T);
+    ts.work[phase] += 1e-9 * static_cast<double>(t1 - t0);
+    ts.wait[phase] += 1e-9 * static_cast<double>(now_ns() - t1);
+  }
+}
+
+void System::reset_phase_seconds() {
+  phase_ = PhaseSeconds();
+  for (int t = 0; t < threads_; ++t) {
+    thread_sec_[t] = ThreadSeconds();
+    thread_finish_ns_[t] = 0;
   }
 }
 
@@ -468,7 +491,7 @@ void System::sort_slots() {
 void System::build_list(int tid, int T, bool solo) {
   // The list's capacity, read before part 0 may resize it (every thread takes the same barriers).
   const std::size_t cap = nbr_.size();
-  parts(tid, T, solo, [&](int part) {
+  parts(tid, T, solo, 1, [&](int part) {
     if (part != 0) return;
     if (sort_step_ < 0 || steps_ - sort_step_ >= kSortEvery) sort_slots();
     build_cells();
@@ -529,7 +552,7 @@ void System::build_list(int tid, int T, bool solo) {
     }
     return m;
   };
-  parts(tid, T, solo, [&](int part) {
+  parts(tid, T, solo, 1, [&](int part) {
     PartList& pl = part_list_[static_cast<std::size_t>(part)];
     const int i0 = range_[part], i1 = range_[part + 1];
     if (!sort) {
@@ -569,13 +592,13 @@ void System::build_list(int tid, int T, bool solo) {
   std::size_t total = 0;
   for (int t = 0; t < T; ++t) total += static_cast<std::size_t>(part_list_[t].entries);
   if (cap < total || (sort && cap > total + total / 4 + 64)) {
-    parts(tid, T, solo, [&](int part) {
+    parts(tid, T, solo, 1, [&](int part) {
       if (part != 0) return;
       fit(nbr_, total, sort);
       fit_beside(nbr_, shear_, 3);
     });
   }
-  parts(tid, T, solo, [&](int part) { emit_list(part); });
+  parts(tid, T, solo, 1, [&](int part) { emit_list(part); });
   if (tid == 0) {
     build_scale_ = scale_;
     ++rebuilds_;
@@ -637,7 +660,13 @@ void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool reco
     return s;
   };
   Clock::time_point at = tid == 0 ? Clock::now() : Clock::time_point();
-  parts(tid, T, solo, [&](int part) { kick_drift_part(part, kick_drift); });
+  {
+    // A worker's wait since its last closing phase: the closing barrier and the dispatch.
+    ThreadSeconds& ts = thread_sec_[tid];
+    if (tid > 0 && thread_finish_ns_[tid] > 0)
+      ts.wait[3] += 1e-9 * static_cast<double>(now_ns() - thread_finish_ns_[tid]);
+  }
+  parts(tid, T, solo, 0, [&](int part) { kick_drift_part(part, kick_drift); });
   if (tid == 0) phase_.kick_drift += since(at);
   bool rebuild = force_rebuild;
   if (!rebuild) {
@@ -652,14 +681,17 @@ void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool reco
   }
   if (rebuild) build_list(tid, T, solo);
   if (tid == 0) phase_.list += since(at);
-  parts(tid, T, solo, [&](int part) { pair_forces(part, record); });
+  parts(tid, T, solo, 2, [&](int part) { pair_forces(part, record); });
   if (tid == 0) phase_.pairs += since(at);
   // The closing phase: the team's barrier is the dispatch's own (Team::run).
+  const long long f0 = now_ns();
   if (solo) {
     for (int q = 0; q < T; ++q) finish_forces(q, T, kick_drift, record);
   } else {
     finish_forces(tid, T, kick_drift, record);
   }
+  thread_finish_ns_[tid] = now_ns();
+  thread_sec_[tid].work[3] += 1e-9 * static_cast<double>(thread_finish_ns_[tid] - f0);
   if (tid == 0) {
     phase_.finish += since(at);
     ++phase_.steps;
@@ -668,6 +700,7 @@ void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool reco
 
 void System::step(bool record) {
   if (!prepared_) throw std::logic_error("System::step before prepare()");
+  const long long e0 = now_ns();
   ensure_team();
   if (rotating_) ++rotation_steps_;
   ++steps_;
@@ -679,12 +712,16 @@ void System::step(bool record) {
                     (mode_ == TeamMode::adaptive && chooser_.solo_next());
   const long long rebuilds = rebuilds_;
   const auto t0 = std::chrono::steady_clock::now();
+  const long long s0 = now_ns();
   if (solo) {
     work(0, threads_, true, false, record, true);
   } else {
     auto f = [&](int tid) { work(tid, threads_, true, false, record, false); };
     team_.get()->run(f);
   }
+  long long s1 = now_ns();
+  ThreadSeconds& ts0 = thread_sec_[0];
+  if (!solo) ts0.wait[3] += 1e-9 * static_cast<double>(s1 - thread_finish_ns_[0]);
   if (team_.get() && mode_ == TeamMode::adaptive)
     chooser_.done(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                   rebuilds_ == rebuilds);
@@ -706,6 +743,10 @@ void System::step(bool record) {
       pair_rec_.insert(pair_rec_.end(), thread_pair_rec_[t].begin(), thread_pair_rec_[t].end());
     }
   }
+  // Serial: before the phases (to the team's dispatch) and after the closing barrier.
+  const long long s2 = now_ns();
+  ts0.serial += 1e-9 * static_cast<double>(s2 - s1);
+  ts0.serial += 1e-9 * static_cast<double>(s0 - e0);
 }
 
 void System::set_threads(int threads) {

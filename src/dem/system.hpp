@@ -100,6 +100,17 @@ struct PhaseSeconds {
   long long steps = 0;
 };
 
+// Each thread's own account of the steps since the last reset (a team's threads, or thread 0 alone
+// when the parts run on one thread), in wall-clock seconds: the work of each phase (kick and drift,
+// list rebuild, pair forces, closing phase) and the waits that followed it (the barrier after the
+// phase; after the closing phase, the closing barrier and, for a worker, the wait for the next
+// step's dispatch); for thread 0, serial is the time of step() outside the phases (the split of the
+// work after a rebuild, the records merged, the chooser).
+struct ThreadSeconds {
+  double work[4] = {0, 0, 0, 0}, wait[4] = {0, 0, 0, 0};
+  double serial = 0;
+};
+
 struct StepDiagnostics {
   double max_overlap_ratio =
       0;                  // max overlap / diameter of the smaller body, last force evaluation
@@ -163,7 +174,9 @@ class System {
 
   StepDiagnostics diagnostics() const { return diag_; }
   const PhaseSeconds& phase_seconds() const { return phase_; }
-  void reset_phase_seconds() { phase_ = PhaseSeconds(); }
+  void reset_phase_seconds();
+  // Thread t's account (t < threads()) since the last reset_phase_seconds().
+  const ThreadSeconds& thread_seconds(int t) const { return thread_sec_[t]; }
   // Changes the thread count (results are then those of the new count). Allocates.
   void set_threads(int threads);
   int threads() const { return threads_; }
@@ -193,7 +206,7 @@ class System {
   // thread for all T parts), parts 0 .. T-1 in order. A part reads only what earlier phases wrote
   // and writes only its own data, so both give the same results.
   template <class F>
-  void parts(int tid, int T, bool solo, F&& part);
+  void parts(int tid, int T, bool solo, int phase, F&& part);
   void kick_drift_part(int part, bool kick_drift);
   void sort_slots();
   void balance();
@@ -283,6 +296,9 @@ class System {
   std::vector<PageVector<double>> thread_buf_;
   PerThread<double> thread_max_, thread_disp_;
   PerThread<long long> thread_escaped_;
+  PerThread<ThreadSeconds> thread_sec_;
+  // Each thread's clock at the end of its last closing phase (0: none since the reset), ns.
+  PerThread<long long> thread_finish_ns_;
   // Each thread's batch of touching pairs for the contact kernel.
   std::vector<PairBatch> batch_;
   std::vector<std::vector<WallRecord>> thread_wall_rec_;
