@@ -38,6 +38,8 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include <fmt/format.h>
@@ -213,16 +215,19 @@ std::string hms(double s) {
 
 // The rate behind the estimate before a run, particle-steps per wall-clock second of one thread:
 // measured with `screwflow dem tests/dem/data/small.toml --set geometry.barrel_diameter=0.016 --set
-// geometry.shaft_diameter=0.006 --threads 1` (2728 particles, Release build) at 1.46e6 on the
-// shared 2-core build machine under a load of 12 (320 particles: 1.57e6); an idle core is faster,
-// so the estimate errs long. More threads are assumed to scale perfectly, which errs short. The
-// run's own rate is on the progress line and in summary.json.
-constexpr double kCalibratedParticleStepsPerThreadSecond = 1.5e6;
+// geometry.shaft_diameter=0.006 --threads 1` (2728 particles, Release build, DEM of d35ebfd) at
+// 6.7e6 - 7.2e6 on the 2-core development machine under a load of 1.6, and 7.1e6 - 8.7e6 from 3k to
+// 200k particles (README, DEM performance); 5e6 leaves room for a busy machine, so on an idle one
+// the estimate errs long. Threads beyond the machine's cores add nothing; up to them they are
+// assumed to scale perfectly, which errs short. The run's own rate is on the progress line and in
+// summary.json.
+constexpr double kCalibratedParticleStepsPerThreadSecond = 5e6;
 
 std::string estimate_text(const std::string& name, const dem::RunPlan& p) {
   const long long to_run = p.total_steps - p.first_step;
   const double work = static_cast<double>(to_run) * static_cast<double>(p.particles);
-  const double rate = kCalibratedParticleStepsPerThreadSecond * std::max(1, p.threads);
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const double rate = kCalibratedParticleStepsPerThreadSecond * std::clamp(p.threads, 1, cores);
   std::string resumed;
   if (p.first_step > 0) resumed = fmt::format(", {} of them still to run", to_run);
   return fmt::format(
