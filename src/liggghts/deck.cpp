@@ -89,7 +89,12 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
   const double omega = c.operation.speed_rad_s;
   const double period_s = 2.0 * kPi / omega;
   // A whole number of steps per turn, as screwflow dem: dt = 2 pi / (omega n_turn) <= dt0.
-  plan.steps_per_turn = static_cast<long long>(std::ceil(period_s / k.time_step_s));
+  const double steps_per_turn = std::ceil(period_s / k.time_step_s);
+  if (!(steps_per_turn <= 1e10))  // a count that overflows, or weeks of LIGGGHTS a turn
+    throw InputError(src, "dem.time_step", g6(k.time_step_s),
+                     "gives " + g6(steps_per_turn) + " steps a screw turn at " + g6(omega) +
+                         " rad/s; at most 1e10 are allowed");
+  plan.steps_per_turn = static_cast<long long>(steps_per_turn);
   plan.time_step_s = period_s / static_cast<double>(plan.steps_per_turn);
   plan.contact.time_step_s = plan.time_step_s;
   plan.free_volume_m3 = pk.free_volume_m3;

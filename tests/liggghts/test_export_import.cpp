@@ -119,6 +119,13 @@ TEST_CASE("The time step gives a whole number of steps per turn, as screwflow de
   CHECK(plan.settle_steps == 50 * tc);
 }
 
+TEST_CASE("A turn of more time steps than a count can hold is bad input", "[liggghts][io]") {
+  CaseSpec c = test_case();
+  c.operation.speed_rad_s = 1e-12;  // 2.7e17 steps a turn at the contact law's time step
+  CHECK_THROWS_AS(make_deck(c, ExportOptions{}), InputError);
+  CHECK_THROWS_WITH(make_deck(c, ExportOptions{}), Catch::Contains("steps a screw turn"));
+}
+
 TEST_CASE("The initial particles reach the target solid fraction, clear of walls and of each other",
           "[liggghts][io]") {
   const CaseSpec c = test_case();

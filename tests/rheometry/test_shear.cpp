@@ -137,3 +137,17 @@ TEST_CASE("The mu(I) fit recovers known parameters and their errors", "[rheometr
   CHECK_FALSE(bad.ok);
   CHECK_FALSE(bad.message.empty());
 }
+
+TEST_CASE("A cell whose strain would take more steps than a count can hold fails at once",
+          "[rheometry]") {
+  // 1e300 units of strain at a finite rate: the step count would overflow a 64-bit integer.
+  for (const bool wall : {false, true}) {
+    CellOptions o = quick(0.03, 7);
+    o.average_strain = 1e300;
+    const CellResult r =
+        wall ? run_wall_point(small_case(0.5), o) : run_shear_point(small_case(0.5), o);
+    INFO(r.message);
+    CHECK(r.status == RunStatus::failed);
+    CHECK(r.message.find("steps") != std::string::npos);
+  }
+}
