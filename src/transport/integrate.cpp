@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
@@ -83,6 +84,14 @@ void record_violation(RhsData& d, double z, double pressure, RangeExit side, std
   d.violation_reason = std::move(reason);
 }
 
+// A number in at most about a dozen characters (%.6g), where std::to_string prints every digit of
+// a large double.
+std::string short_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
 int rhs(sunrealtype z, N_Vector y, N_Vector ydot, void* user_data) {
   RhsData& d = *static_cast<RhsData*>(user_data);
   const double lnp = NV_Ith_S(y, 0);
@@ -91,7 +100,7 @@ int rhs(sunrealtype z, N_Vector y, N_Vector ydot, void* user_data) {
     record_violation(
         d, z, pressure,
         (lnp > 0) != d.backward ? RangeExit::too_little_flow : RangeExit::too_much_flow,
-        "the pressure left the range of doubles (ln P = " + std::to_string(lnp) + ")");
+        "the pressure left the range of doubles (ln P = " + short_number(lnp) + ")");
     return -1;
   }
   SectionState s;

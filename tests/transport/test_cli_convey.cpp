@@ -192,3 +192,18 @@ TEST_CASE("CharacteristicIsMonotoneEndsAtStallAndMeetsSolve", "[transport][cli]"
     CHECK(leftovers == 0);
   }
 }
+
+TEST_CASE("A pressure past the range of doubles is reported in a few digits", "[transport][cli]") {
+  // 1e308 turns: ln P itself is about 1e142, which std::to_string printed with all 143 digits.
+  const auto dir = scratch_dir("convey_lnp");
+  write(dir / "c.toml", kCase);
+  const CliRun r = run_cli("convey " + (dir / "c.toml").string() + " --set conveyor.turns=1e308");
+  const std::string text = r.out + r.err;
+  const auto at = text.find("ln P = ");
+  REQUIRE(at != std::string::npos);
+  const auto end = text.find(')', at);
+  REQUIRE(end != std::string::npos);
+  INFO(text.substr(at, end - at));
+  CHECK(end - at < 7 + 16);
+  std::filesystem::remove_all(dir);
+}
