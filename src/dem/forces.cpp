@@ -258,9 +258,17 @@ void System::pair_forces_impl(int tid) {
   const double dt = cfg_.dt_s;
   const double s = scale_;
   const int i0 = range_[tid], i1 = range_[tid + 1];
-  // Thread t > 0 writes slot j at out[6 j - off] (its buffer starts at slot range_[t]).
-  double* __restrict out = tid == 0 ? force_.data() : thread_buf_[tid].data();
-  const std::size_t off = tid == 0 ? 0 : 6 * static_cast<std::size_t>(i0);
+  const int T = static_cast<int>(range_.size()) - 1;
+  // The thread writes the slots of its range (where the partner j > i is too, mostly) into the
+  // force array, a partner j past its range at buf[6 j - off] (its buffer starts at slot i1), and
+  // lists those (the closing phase adds only them).
+  double* __restrict out = force_.data();
+  double* __restrict buf = tid + 1 < T ? thread_buf_[tid].data() : nullptr;
+  const std::size_t off = 6 * static_cast<std::size_t>(i1);
+  unsigned char* __restrict mark = tid + 1 < T ? thread_mark_[tid].data() : nullptr;
+  std::vector<int>& touched = thread_touched_[tid];
+  for (int j : touched) mark[j] = 0;
+  touched.clear();
   const double* __restrict pos = pos_.data();
   const double* __restrict vel = vel_.data();
   const double* __restrict omg = omg_.data();
@@ -280,7 +288,7 @@ void System::pair_forces_impl(int tid) {
   double fi[6] = {0, 0, 0, 0, 0, 0};
   auto finish_slot = [&]() {
     if (cur < 0) return;
-    double* o = &out[6 * static_cast<std::size_t>(cur) - off];
+    double* o = &out[6 * static_cast<std::size_t>(cur)];
     for (int c = 0; c < 6; ++c) o[c] += fi[c];
     for (int c = 0; c < 6; ++c) fi[c] = 0;
   };
@@ -313,7 +321,16 @@ void System::pair_forces_impl(int tid) {
       fi[3] -= ri * nxf[0];
       fi[4] -= ri * nxf[1];
       fi[5] -= ri * nxf[2];
-      double* fj = &out[6 * static_cast<std::size_t>(j) - off];
+      double* fj;
+      if (j < i1) {
+        fj = &out[6 * static_cast<std::size_t>(j)];
+      } else {
+        fj = &buf[6 * static_cast<std::size_t>(j) - off];
+        if (!mark[j]) {
+          mark[j] = 1;
+          push(touched, j);
+        }
+      }
       fj[0] -= f[0];
       fj[1] -= f[1];
       fj[2] -= f[2];
@@ -374,19 +391,23 @@ void System::pair_forces_impl(int tid) {
   thread_max_[tid] = mr;
 }
 
-// Adds the other threads' buffers into the force array (in thread order) for this thread's slots
-// and zeroes them for the next step.
+// Adds the buffers of the threads before this one into the force array, thread by thread in
+// thread order, for the slots of this thread's range that they wrote, and zeroes them for the next
+// step. With two threads the sum is the same to the bit as with the slot's own thread writing a
+// buffer and thread 0 the force array (a + b = b + a).
 void System::add_thread_buffers(int tid, int T) {
   const int i0 = range_[tid], i1 = range_[tid + 1];
-  for (int t = 1; t < T; ++t) {
-    const int b0 = std::max(i0, range_[t]);
-    if (b0 >= i1) continue;
+  for (int t = 0; t < tid && t + 1 < T; ++t) {
     double* buf = thread_buf_[t].data();
-    const std::size_t off = 6 * static_cast<std::size_t>(range_[t]);
-    for (std::size_t q = 6 * static_cast<std::size_t>(b0); q < 6 * static_cast<std::size_t>(i1);
-         ++q) {
-      force_[q] += buf[q - off];
-      buf[q - off] = 0.0;
+    const std::size_t off = 6 * static_cast<std::size_t>(range_[t + 1]);
+    for (int j : thread_touched_[t]) {
+      if (j < i0 || j >= i1) continue;
+      double* f = &force_[6 * static_cast<std::size_t>(j)];
+      double* b = &buf[6 * static_cast<std::size_t>(j) - off];
+      for (int c = 0; c < 6; ++c) {
+        f[c] += b[c];
+        b[c] = 0.0;
+      }
     }
   }
 }

@@ -228,9 +228,13 @@ void System::alloc_thread_arrays() {
   const int T = threads_;
   range_.assign(T + 1, 0);
   for (int t = 0; t <= T; ++t) range_[t] = static_cast<int>(static_cast<long long>(n_) * t / T);
-  thread_buf_.assign(T, {});
-  for (int t = 1; t < T; ++t)
-    thread_buf_[t].assign(6 * static_cast<std::size_t>(n_ - range_[t]), 0.0);
+  // New arrays (assign would keep the old ones' capacity).
+  std::vector<PageVector<double>>(static_cast<std::size_t>(T)).swap(thread_buf_);
+  for (int t = 0; t + 1 < T; ++t)
+    thread_buf_[t].assign(6 * static_cast<std::size_t>(n_ - range_[t + 1]), 0.0);
+  std::vector<std::vector<unsigned char>>(static_cast<std::size_t>(T)).swap(thread_mark_);
+  for (int t = 0; t + 1 < T; ++t) thread_mark_[t].assign(static_cast<std::size_t>(n_), 0);
+  std::vector<std::vector<int>>(static_cast<std::size_t>(T)).swap(thread_touched_);
   // New arrays (assign would keep the old ones' capacity).
   std::vector<PartList>(static_cast<std::size_t>(T)).swap(part_list_);
   thread_max_.assign(T, 0.0);
@@ -343,7 +347,7 @@ void System::balance() {
     }
     range_[t] = lo;
     const std::size_t need = 6 * static_cast<std::size_t>(n_ - lo);
-    PageVector<double>& buf = thread_buf_[t];
+    PageVector<double>& buf = thread_buf_[t - 1];
     if (buf.size() < need || (trim && buf.size() > need + need / 4 + 64)) {
       const std::size_t size = need + (buf.size() < need ? need / 8 : 0);
       PageVector<double>().swap(buf);  // zeros either way: the old one freed first
@@ -776,6 +780,8 @@ std::size_t System::memory_bytes() const {
   b += sort_key_.capacity() * sizeof(std::uint64_t) +
        (sort_order_.capacity() + sort_new_.capacity()) * sizeof(int);
   for (const auto& t : thread_buf_) b += t.capacity() * sizeof(double);
+  for (const auto& t : thread_mark_) b += t.capacity();
+  for (const auto& t : thread_touched_) b += t.capacity() * sizeof(int);
   for (const auto& t : thread_wall_rec_) b += t.capacity() * sizeof(WallRecord);
   for (const auto& t : thread_pair_rec_) b += t.capacity() * sizeof(PairRecord);
   b += wall_rec_.capacity() * sizeof(WallRecord) + pair_rec_.capacity() * sizeof(PairRecord);

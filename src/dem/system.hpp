@@ -291,9 +291,13 @@ class System {
     std::vector<Slot> v_;
   };
   // Threads: slot range of each thread (balanced by work at each list build: balance()), buffers
-  // (thread t > 0: 6 per slot from its first slot).
+  // (thread t < T - 1: 6 per slot from the first slot past its range, for its partners there),
+  // with the slots of its buffer this step's pairs wrote (marked, and listed in the order first
+  // written; the marks cleared at the thread's next pair phase).
   std::vector<int> range_;  // T + 1 boundaries
   std::vector<PageVector<double>> thread_buf_;
+  std::vector<std::vector<unsigned char>> thread_mark_;
+  std::vector<std::vector<int>> thread_touched_;
   PerThread<double> thread_max_, thread_disp_;
   PerThread<long long> thread_escaped_;
   PerThread<ThreadSeconds> thread_sec_;
