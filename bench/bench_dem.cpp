@@ -21,7 +21,8 @@
 // each way's rate is its steps over its own time, and the ratios are taken against the solo way.
 //   usage: bench_dem [timed_steps (0: ~6e6 / N, at least 100) [skin / d_p (0.25) [sizes (3: 3k,
 //   30k, 200k; 4 adds 1M) [first size (0) [thread counts timed (12: 1 then 2; 1: one only; 12t2:
-//   1, 2 forced on the team, 2 adaptive; a: alternating, see above)]]]]]
+//   1, 2 forced on the team, 2 adaptive; a: alternating, see above) [p/D (0: each case's own; e.g.
+//   3.5 in the 16 d_p barrel gives about 10k particles)]]]]]]
 
 #include <sys/resource.h>
 
@@ -77,7 +78,8 @@ int main(int argc, char** argv) {
     std::printf(
         "usage: bench_dem [timed_steps (0: ~6e6 / N, at least 100) [skin / d_p (0.25) [sizes (3: "
         "3k, 30k, 200k; 4 adds 1M) [first size (0) [thread counts timed (12: 1 then 2; 1: one "
-        "only; 12t2: 1, 2 forced on the team, 2 adaptive; a: alternating)]]]]]\n"
+        "only; 12t2: 1, 2 forced on the team, 2 adaptive; a: alternating) [p/D (0: each case's "
+        "own)]]]]]]\n"
         "Prints per case and thread count the particle-steps/s and the state hash (FNV-1a of "
         "every position, velocity and angular velocity: equal hashes, bit-identical states).\n");
     return 0;
@@ -87,15 +89,22 @@ int main(int argc, char** argv) {
   const int sizes = argc > 3 ? std::atoi(argv[3]) : 3;
   const int first = argc > 4 ? std::atoi(argv[4]) : 0;
   const std::string thread_list = argc > 5 ? argv[5] : "12";
-  const Config configs[4] = {{"D16 p/D 1.07", 16, 5.5, 1.07},
-                             {"D16 p/D 10.7", 16, 5.5, 10.7},
-                             {"D38 p/D 5.2", 38, 13, 5.2},
-                             {"D66 p/D 5.2", 66, 22.6, 5.2}};
+  const double pitch_ratio = argc > 6 ? std::atof(argv[6]) : 0;
+  Config configs[4] = {{"D16 p/D 1.07", 16, 5.5, 1.07},
+                       {"D16 p/D 10.7", 16, 5.5, 10.7},
+                       {"D38 p/D 5.2", 38, 13, 5.2},
+                       {"D66 p/D 5.2", 66, 22.6, 5.2}};
   std::printf("%-13s %-9s %-3s %-11s %-11s %-11s %-6s %-9s %-8s %-10s %-8s %-7s %s\n", "case",
               "particles", "thr", "p-steps/s", "per core", "per CPU-s", "xT/1T", "entries/p",
               "rebuilds", "bytes/part", "RSS MB", "solo %", "state hash");
   for (int which = first; which < std::min(sizes, 4); ++which) {
-    const Config& g = configs[which];
+    Config& g = configs[which];
+    char label[32];
+    if (pitch_ratio > 0) {
+      std::snprintf(label, sizeof label, "D%.0f p/D %.3g", g.barrel_d, pitch_ratio);
+      g.label = label;
+      g.pitch_ratio = pitch_ratio;
+    }
     const CaseSpec c = bench_case(g);
     const ContactParameters k = contact_parameters(c);
     const WallGeometry w = wall_geometry(c.geometry);
