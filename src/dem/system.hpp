@@ -17,10 +17,12 @@
 //
 // Threads: the slots are split into one contiguous range per thread, a part, of about equal work
 // (slots and list entries; set at each list build from the list alone). A part is
-// integrated, its lists' pair forces computed into its own buffer (part 0 into the force array;
-// the partner may be in any later range), and after a barrier the buffers of its range summed in
-// part order, walls and gravity added. The same thread count therefore gives bit-identical
-// results, whichever thread computes a part. A step runs its parts either on a team of threads-1
+// integrated, its lists' pair forces computed, into the force array for the slots of its range
+// and into its own buffer for partners in a later range (listed as written), and after a barrier
+// the earlier parts' buffers of its listed slots summed in part order, walls and gravity added.
+// The same thread count therefore gives bit-identical results, whichever thread computes a part
+// (and two threads the same as when each part wrote its buffer and part 0 the force array: the
+// sum of two is the same either way round). A step runs its parts either on a team of threads-1
 // workers made by the System (std::thread), one dispatch per step with two barriers and the
 // closing one (three more on a rebuild, one per phase of the list build, and a fourth when the
 // list's arrays change size), or all on the calling
@@ -35,7 +37,8 @@
 // and wall margins follow it), or when the storage is reordered (then the list and the carried
 // histories are trimmed if more than a quarter above their size: after the fill's peak; the
 // reorder's own buffers, 16 bytes a particle, are made for it and freed after it); a recording
-// step allocates when it holds more contacts than any before.
+// step allocates when it holds more contacts than any before, and a step whose pairs reach more
+// partners past a thread's range than any before grows that thread's list of them.
 
 #include <cstddef>
 #include <cstdint>
