@@ -123,6 +123,7 @@ py::dict sweep_py(const PyCase& c, const py::dict& values, int threads) {
     keys.push_back(design::canonical_key(key));
     arrays.push_back(a);
   }
+  design::check_sweep_size(static_cast<double>(n), "sweep", "the arrays' length");
   set_threads(threads);
   struct Point {
     std::vector<design::Assignment> values;

@@ -29,13 +29,19 @@ std::vector<double> SweepAxis::values() const {
   return v;
 }
 
-namespace {
-constexpr double kMaxSweepPoints = 1e5;
+void check_sweep_size(double points, const std::string& source, const std::string& option) {
+  if (!(points <= kMaxSweepPoints))
+    throw InputError(source, option, fmt::format("{:.0f} points in all", points),
+                     fmt::format("a sweep has at most {:.0f} points (closures x --points x "
+                                 "--points2)",
+                                 kMaxSweepPoints));
+}
 
+namespace {
 void check_axis(const SweepAxis& a, const char* option) {
-  if (a.points < 1 || a.points > 100000)
+  if (a.points < 1 || a.points > kMaxSweepPoints)
     throw InputError("(command line)", option, std::to_string(a.points),
-                     "the number of points must be in [1, 100000]");
+                     fmt::format("the number of points must be in [1, {:.0f}]", kMaxSweepPoints));
   canonical_key(a.key);
 }
 }  // namespace
@@ -49,12 +55,7 @@ std::vector<SweepPoint> run_sweep(const CaseSpec& base, const SweepSpec& spec) {
   // (1e5 points: 1.5 GB): 100000 x 100000 points were std::bad_alloc, or the machine's memory.
   const double total = static_cast<double>(closures.size()) * spec.param.points *
                        (spec.param2 ? spec.param2->points : 1);
-  if (total > kMaxSweepPoints)
-    throw InputError("(command line)", spec.param2 ? "--points2" : "--points",
-                     fmt::format("{:.0f} points in all", total),
-                     fmt::format("a sweep has at most {:.0f} points (closures x --points x "
-                                 "--points2)",
-                                 kMaxSweepPoints));
+  check_sweep_size(total, "(command line)", spec.param2 ? "--points2" : "--points");
   const std::vector<double> v1 = spec.param.values();
   const std::vector<double> v2 = spec.param2 ? spec.param2->values() : std::vector<double>{0.0};
   const std::string k1 = canonical_key(spec.param.key);

@@ -107,6 +107,9 @@ def test_bad_input_raises_input_error_with_the_cli_message():
     with pytest.raises(screwflow.InputError):
         screwflow.sweep(screwflow.load_case(ISOTROPIC),
                         {"geometry.pitch_ratio": np.ones(2), "friction.flight": np.ones(3)})
+    # more points than a sweep holds (the command line's limit): refused before any is built
+    with pytest.raises(screwflow.InputError, match="at most 100000 points"):
+        screwflow.sweep(screwflow.load_case(ISOTROPIC), {"geometry.pitch_ratio": np.ones(100001)})
 
 
 def test_sweep_numpy_round_trip_and_points_equal_single_solves():

@@ -48,6 +48,12 @@ struct SweepAxis {
   std::vector<double> values() const;
 };
 
+// The most points one sweep holds (closures x points x points2, also a Python sweep's array
+// length): every point is built and its result kept before anything is written, about 15 kB each,
+// so 1e5 points take about 1.5 GB. check_sweep_size throws InputError (source, option) beyond it.
+inline constexpr double kMaxSweepPoints = 1e5;
+void check_sweep_size(double points, const std::string& source, const std::string& option);
+
 struct SweepSpec {
   SweepAxis param;
   std::optional<SweepAxis> param2;  // a two-way table: param varies fastest
