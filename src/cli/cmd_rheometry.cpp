@@ -97,9 +97,8 @@ std::array<Surface, 3> surfaces_of(const CaseSpec& c) {
       {{"barrel", c.friction.barrel}, {"shaft", c.friction.shaft}, {"flight", c.friction.flight}}};
 }
 
-// The largest strains and time steps of one cell (a run of 1e10 steps is weeks of CPU).
+// The largest strain of one cell (its steps: rheometry::kMaxCellSteps).
 constexpr double kMaxStrain = 1000;
-constexpr double kMaxCellSteps = 1e10;
 
 // The options' ranges, checked before any work (UsageError -> exit 2), in the order they are
 // reported.
@@ -121,9 +120,11 @@ void check_options(const RheometryArgs& a) {
       bad(fmt::format("--wall-lateral-ratios: {} must be in [0.1, 10]", kr));
   if (a.lateral_direction != "slip" && a.lateral_direction != "transverse")
     bad("--wall-lateral-direction = " + a.lateral_direction + ": must be slip or transverse");
-  if (a.wall_stiffness_number != 0 &&
-      !(a.wall_stiffness_number >= 10 && a.wall_stiffness_number <= 1e7))
-    bad(fmt::format("--wall-stiffness-number = {}: must be in [10, 1e7]", a.wall_stiffness_number));
+  if (a.wall_stiffness_number != 0 && !(a.wall_stiffness_number >= rheometry::kMinStiffnessNumber &&
+                                        a.wall_stiffness_number <= rheometry::kMaxStiffnessNumber))
+    bad(fmt::format("--wall-stiffness-number = {}: must be in [{:g}, {:g}]",
+                    a.wall_stiffness_number, rheometry::kMinStiffnessNumber,
+                    rheometry::kMaxStiffnessNumber));
   if (!(a.lateral_rate_cap > 0 && a.lateral_rate_cap <= 1))
     bad(fmt::format("--wall-lateral-rate-cap = {}: must be in (0, 1]", a.lateral_rate_cap));
   if (a.no_bulk && a.no_wall) bad("--no-bulk with --no-wall: nothing to run");
@@ -139,17 +140,18 @@ void check_options(const RheometryArgs& a) {
 
 // The time steps of a cell sheared at inertial number i under normal stress pressure: the strains
 // over the strain of one step, gamma_dot dt with gamma_dot = I sqrt(P / rho_p) / d_p. Refused
-// beyond kMaxCellSteps (a tiny I, 1e-300, would otherwise overflow the step count).
+// beyond rheometry::kMaxCellSteps (a tiny I, 1e-300, would otherwise overflow the step count).
 void check_cell_steps(const RheometryArgs& a, const CaseSpec& c, const dem::ContactParameters& k,
                       const char* option, double i, double pressure) {
   const double per_step = i * std::sqrt(pressure / c.material.particle_density_kg_m3) /
                           c.dem.particle_diameter_m * k.time_step_s;
   const double steps = (a.transient_strain + a.average_strain) / per_step;
-  if (!(steps <= kMaxCellSteps))
+  if (!(steps <= rheometry::kMaxCellSteps))
     throw UsageError(fmt::format(
         "{}: {} needs {:.3g} time steps a cell (strain {} at {:.3g} a step), more than {:.0e}: "
         "raise the inertial number or lower --transient-strain and --average-strain",
-        option, i, steps, a.transient_strain + a.average_strain, per_step, kMaxCellSteps));
+        option, i, steps, a.transient_strain + a.average_strain, per_step,
+        rheometry::kMaxCellSteps));
 }
 
 // The imposed normal stresses (Pa): of the simple-shear cells, --pressure or k_n / (kappa_0 d_p)
@@ -167,15 +169,17 @@ NormalStresses normal_stresses(const RheometryArgs& a, const CaseSpec& c,
   p.wall = a.wall_stiffness_number > 0
                ? k.normal_stiffness_n_m / (c.dem.particle_diameter_m * a.wall_stiffness_number)
                : p.bulk;
-  // The same range of stiffness numbers as --wall-stiffness-number: outside it the overlaps are
-  // not small against a diameter (kappa < 10) or the cell takes millions of steps per strain.
+  // The same range of stiffness numbers as --wall-stiffness-number.
   const double kappa = k.normal_stiffness_n_m / (c.dem.particle_diameter_m * p.bulk);
-  if (a.pressure > 0 && !(kappa >= 10 && kappa <= 1e7))
+  const double pa_per_kappa = k.normal_stiffness_n_m / c.dem.particle_diameter_m;
+  if (a.pressure > 0 &&
+      !(kappa >= rheometry::kMinStiffnessNumber && kappa <= rheometry::kMaxStiffnessNumber))
     throw UsageError(fmt::format(
-        "--pressure = {} Pa: its stiffness number k_n / (P d_p) = {:.4g} must be in [10, 1e7] "
+        "--pressure = {} Pa: its stiffness number k_n / (P d_p) = {:.4g} must be in [{:g}, {:g}] "
         "(P in [{:.4g}, {:.4g}] Pa for these particles)",
-        a.pressure, kappa, k.normal_stiffness_n_m / (c.dem.particle_diameter_m * 1e7),
-        k.normal_stiffness_n_m / (c.dem.particle_diameter_m * 10)));
+        a.pressure, kappa, rheometry::kMinStiffnessNumber, rheometry::kMaxStiffnessNumber,
+        pa_per_kappa / rheometry::kMaxStiffnessNumber,
+        pa_per_kappa / rheometry::kMinStiffnessNumber));
   return p;
 }
 
@@ -366,7 +370,15 @@ CellsRun run_cells(const RheometryArgs& a, const CaseSpec& c, const NormalStress
     }
   }
   set_interrupt_polling(false);
-  if (cell_error) std::rethrow_exception(cell_error);
+  // A cell's exception comes after points.csv was written: a failed computation (exit 1), not
+  // bad input, whatever its type.
+  if (cell_error) {
+    try {
+      std::rethrow_exception(cell_error);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("a rheometry cell failed: ") + e.what());
+    }
+  }
   if (!write_error.empty()) throw std::runtime_error(write_error);
   run.interrupted = interrupted || stop_now();
   return run;

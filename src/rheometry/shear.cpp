@@ -201,9 +201,6 @@ bool healthy(const Cell& cell, CellResult& r) {
 // for frictional spheres; 0.2 gamma_B is five of them. gamma_B grows as sqrt(kappa) I at fixed P:
 // at k_n = 1e5 m g / d_p, P = 128 Pa and I = 0.3 it is 25 strain, and one unit of strain left Pi_yy
 // 27 % above P over the average (phi 0.546 against 0.540 after 4 strain).
-// The most time steps of one cell (1e10 steps of a 500-particle cell are weeks of CPU).
-constexpr double kMaxSteps = 1e10;
-
 template <class Sample>
 bool run_strain(Cell& cell, const Setup& s, const CellOptions& o, double rate, CellResult& r,
                 Sample&& sample) {
@@ -216,11 +213,11 @@ bool run_strain(Cell& cell, const Setup& s, const CellOptions& o, double rate, C
   // the integer counts (the command line refuses such options; a library caller may not).
   const double transient_steps = std::ceil(transient_strain / (rate * dt));
   const double average_steps = std::ceil(o.average_strain / (rate * dt));
-  if (!(transient_steps + average_steps <= kMaxSteps)) {
+  if (!(transient_steps + average_steps <= kMaxCellSteps)) {
     r.status = RunStatus::failed;
     r.message = "the cell would take " + num(transient_steps + average_steps) + " steps (" +
                 num(transient_strain + o.average_strain) + " strain at " + num(rate * dt) +
-                " a step), more than " + num(kMaxSteps);
+                " a step), more than " + num(kMaxCellSteps);
     return false;
   }
   const long long transient = static_cast<long long>(transient_steps);

@@ -95,6 +95,14 @@ struct CellOptions {
 // P = k_n / (d_p kappa) when CellOptions::pressure_pa is 0: the stiffness number kappa = k_n / (P
 // d_p) of the measurement (overlaps about 1 / kappa of a diameter).
 inline constexpr double kDefaultStiffnessNumber = 1000.0;
+// The stiffness numbers a cell may be run at: below 10 the overlaps are not small against a
+// diameter; above 1e7 a unit of strain takes millions of steps.
+inline constexpr double kMinStiffnessNumber = 10.0;
+inline constexpr double kMaxStiffnessNumber = 1e7;
+// The most time steps of one cell (1e10 steps of a 500-particle cell are weeks of CPU): a cell
+// that would take more fails at once (run_shear_point, run_wall_point), and the command line
+// refuses such options before any cell runs.
+inline constexpr double kMaxCellSteps = 1e10;
 
 struct CellResult {
   RunStatus status = RunStatus::completed;
