@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -18,6 +19,12 @@
 namespace screwflow::cli {
 
 namespace {
+
+// Whether a prediction has a velocity to show: it converged (or stuck, V_a = 0) to a finite number.
+bool solved(const Prediction& p) {
+  return (p.status == Status::converged || p.status == Status::stick) &&
+         std::isfinite(p.scaled_axial_velocity);
+}
 
 struct ValidateArgs {
   std::string dir = "validation/campaign";
@@ -67,9 +74,7 @@ std::string campaign_plot_script(const ValidationReport& rep, const std::string&
       for (const auto& name : closures) {
         std::string cell = "?";
         for (const auto& p : v->predictions)
-          if (p.closure == name && p.friction == FrictionSource::contact &&
-              (p.status == Status::converged || p.status == Status::stick) &&
-              std::isfinite(p.scaled_axial_velocity))
+          if (p.closure == name && p.friction == FrictionSource::contact && solved(p))
             cell = fmt::format("{:.9g}", p.scaled_axial_velocity);
         s += " " + cell;
       }
@@ -138,8 +143,10 @@ nlohmann::json report_json(const ValidationReport& rep) {
     for (const auto& p : v.predictions) {
       const std::string key =
           p.friction == FrictionSource::contact ? p.closure : p.closure + "@mobilised";
-      nlohmann::json m = {{"scaled_axial_velocity", p.scaled_axial_velocity},
-                          {"relative_error", p.relative_error},
+      // A prediction that did not solve has no velocity and no error: null, not 0.0.
+      const auto shown = [&](double x) { return solved(p) ? nlohmann::json(x) : nlohmann::json(); };
+      nlohmann::json m = {{"scaled_axial_velocity", shown(p.scaled_axial_velocity)},
+                          {"relative_error", shown(p.relative_error)},
                           {"phi_b_deg", p.phi_b_deg},
                           {"status", to_string(p.status)},
                           {"friction", to_string(p.friction)}};
@@ -195,11 +202,9 @@ std::string report_table(const ValidationReport& rep) {
       const auto& b = v.predictions[i + n];
       // A prediction that did not solve has no velocity and no error ("-", not 0.0000 and 0.0 %).
       const auto cells = [](const Prediction& p) {
-        const bool solved = (p.status == Status::converged || p.status == Status::stick) &&
-                            std::isfinite(p.scaled_axial_velocity);
-        return solved ? fmt::format("{:>9.4f} {:>7.1f}%", p.scaled_axial_velocity,
-                                    100 * p.relative_error)
-                      : fmt::format("{:>9} {:>8}", "-", "-");
+        return solved(p) ? fmt::format("{:>9.4f} {:>7.1f}%", p.scaled_axial_velocity,
+                                       100 * p.relative_error)
+                         : fmt::format("{:>9} {:>8}", "-", "-");
       };
       s += fmt::format("  {:<20} {} {} {:>9}\n", a.closure, cells(a), cells(b),
                        std::string(to_string(a.status)) + "/" + to_string(b.status));
@@ -211,6 +216,25 @@ std::string report_table(const ValidationReport& rep) {
   }
   s += fmt::format("\n{}\n", rep.all_pass() ? "all judged cases pass" : "some cases FAIL");
   return s;
+}
+
+// Throws UsageError when an output lies in a dataset's directory, whose files validate reads: a
+// report written over a DEM run's summary.json or walls.csv would destroy the data it judged.
+void check_outside_dataset(const DatasetValidation& v, const std::vector<NamedPath>& outputs) {
+  namespace fs = std::filesystem;
+  std::error_code e1;
+  const fs::path data = fs::weakly_canonical(v.directory, e1);
+  if (e1) return;
+  for (const auto& [option, path] : outputs) {
+    if (path.empty() || path == "-") continue;
+    std::error_code e2;
+    const fs::path out = fs::weakly_canonical(path, e2);
+    if (e2) continue;
+    const fs::path rel = out.lexically_relative(data);
+    if (!rel.empty() && *rel.begin() != "..")
+      throw UsageError(option + " " + path + ": lies in the directory of dataset " + v.name + " (" +
+                       v.directory + "), whose files validate reads; write it elsewhere");
+  }
 }
 
 }  // namespace
@@ -235,8 +259,11 @@ void add_validate_command(CLI::App& app) {
       if (!args->plot.empty()) format = plot_format_for(args->plot);  // before any work
       check_output_file(args->out);
       check_output_file(args->plot);
-      check_outputs_apart({}, {{"--out", args->out}, {"--plot", args->plot}});
+      const std::vector<NamedPath> outputs = {{"--out", args->out}, {"--plot", args->plot}};
+      check_outputs_apart({{"campaign's datasets.toml", args->dir + "/datasets.toml"}},
+                          outputs);
       const ValidationReport rep = validate_campaign(args->dir);
+      for (const DatasetValidation& v : rep.cases) check_outside_dataset(v, outputs);
       const nlohmann::json j = report_json(rep);
       require_finite(j);
       if (!args->out.empty()) emit(args->out, j.dump(2) + "\n");

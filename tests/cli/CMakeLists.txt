@@ -1,5 +1,5 @@
 screwflow_add_test(cli SOURCES test_cli_solve.cpp test_bad_input.cpp test_hostile.cpp test_messages.cpp test_cli_batch.cpp test_cli_stick.cpp test_cli_engineering.cpp test_cli_closures.cpp test_cli_characteristic.cpp test_cli_options.cpp
-          test_cli_sweep.cpp test_result_json.cpp
+          test_cli_sweep.cpp test_result_json.cpp test_cli_validate.cpp
   LINKS screwflow_cli_json nlohmann_json::nlohmann_json fmt::fmt OpenMP::OpenMP_CXX)
 
 # Every JSON output of the real commands, on the bundled cases, against docs/schemas (JSON Schema,

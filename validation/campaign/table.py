@@ -25,6 +25,8 @@ def err(m):
         return "-"
     if m["status"] == "stick":
         return "stick"
+    if m["relative_error"] is None:  # the prediction did not solve
+        return "-"
     return f"{100 * m['relative_error']:+.0f}"
 
 
