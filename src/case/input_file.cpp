@@ -106,13 +106,14 @@ void check_input_file(const std::string& path, std::size_t max_bytes, const std:
 // Counts the dots of each run of key text outside strings and comments: a run ends at '=', a
 // bracket, a brace, a comma or a line end, so a value's numbers (one dot each) never add up.
 void check_toml_nesting(std::string_view text, const std::string& source) {
-  std::size_t dots = 0, line = 1;
+  std::size_t dots = 0, line = 1, start = 0;  // start: where the run of key text began
   const std::size_t n = text.size();
   for (std::size_t i = 0; i < n; ++i) {
     const char ch = text[i];
     if (ch == '\n') {
       ++line;
       dots = 0;
+      start = i + 1;
     } else if (ch == '#') {
       while (i + 1 < n && text[i + 1] != '\n') ++i;
     } else if (ch == '"' || ch == '\'') {
@@ -132,16 +133,29 @@ void check_toml_nesting(std::string_view text, const std::string& source) {
           break;
         }
       }
-      if (j < n && text[j] == '\n') dots = 0;
+      if (j < n && text[j] == '\n') {
+        dots = 0;
+        start = j + 1;
+      }
       i = j;
     } else if (ch == '.') {
-      if (++dots >= kMaxTomlKeyParts)
-        throw InputError(source, "", "",
+      if (++dots >= kMaxTomlKeyParts) {
+        // The key's first 40 characters (of printable ASCII; the rest would be a long line).
+        std::string key;
+        for (std::size_t k = start; k < n && key.size() < 40; ++k) {
+          const unsigned char c = static_cast<unsigned char>(text[k]);
+          if (c == '\n' || c == '=') break;
+          if (c == ' ' && key.empty()) continue;
+          key += c >= 0x20 && c < 0x7f ? static_cast<char>(c) : '?';
+        }
+        throw InputError(source, key + "...", "(a key)",
                          "malformed TOML at line " + std::to_string(line) +
                              ": a key or table name of more than " +
                              std::to_string(kMaxTomlKeyParts) + " dotted parts");
+      }
     } else if (ch == '=' || ch == '[' || ch == ']' || ch == '{' || ch == '}' || ch == ',') {
       dots = 0;
+      start = i + 1;
     }
   }
 }

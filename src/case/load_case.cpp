@@ -46,11 +46,16 @@ void apply_override(toml::table& root, const std::string& text, const std::strin
                      "must have the form section.key=value");
   const std::string path = trim(text.substr(0, eq));
   const std::string value = trim(text.substr(eq + 1));
-  const std::string origin = "--set " + path + "=" + value;
+  // The override as a message names it, each side clipped to 40 characters (a key of 50000
+  // dotted parts would otherwise be a 100 KB line).
+  const auto clip = [](const std::string& t) {
+    return t.size() > 40 ? t.substr(0, 40) + "..." : t;
+  };
+  const std::string origin = "--set " + clip(path) + "=" + clip(value);
   (void)file;
   for (char ch : path)
     if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.'))
-      throw InputError(origin, path, value,
+      throw InputError(origin, clip(path), clip(value),
                        "is not a key: keys are section.key of letters, digits, '_' and '-'");
   if (static_cast<std::size_t>(std::count(path.begin(), path.end(), '.')) >= kMaxTomlKeyParts)
     throw InputError(origin, path.substr(0, 40) + "...", value,
@@ -69,7 +74,8 @@ void apply_override(toml::table& root, const std::string& text, const std::strin
                          value.find_first_of("0123456789") != std::string::npos;
     parsed = toml::table{};
     if (numeric && errno == ERANGE && std::abs(v) > 1.0)
-      throw InputError(origin, path, value, "is out of range (a number must lie within +-1.8e308)");
+      throw InputError(origin, clip(path), clip(value),
+                       "is out of range (a number must lie within +-1.8e308)");
     if (numeric && std::isfinite(v))
       parsed.insert_or_assign("v", v);
     else
@@ -78,10 +84,11 @@ void apply_override(toml::table& root, const std::string& text, const std::strin
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string p; std::getline(ss, p, '.');) {
-    if (p.empty()) throw InputError(origin, path, value, "has an empty key name");
+    if (p.empty()) throw InputError(origin, clip(path), clip(value), "has an empty key name");
     parts.push_back(p);
   }
-  if (path.back() == '.') throw InputError(origin, path, value, "has an empty key name");
+  if (path.back() == '.')
+    throw InputError(origin, clip(path), clip(value), "has an empty key name");
   toml::table* t = &root;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     toml::node* n = t->get(parts[i]);
@@ -90,7 +97,8 @@ void apply_override(toml::table& root, const std::string& text, const std::strin
       n = t->get(parts[i]);
     }
     if (!n->is_table())
-      throw InputError(origin, path, value, "cannot be set: " + parts[i] + " is not a table");
+      throw InputError(origin, clip(path), clip(value),
+                       "cannot be set: " + parts[i] + " is not a table");
     t = n->as_table();
   }
   t->insert_or_assign(parts.back(), std::move(*parsed.get("v")));

@@ -78,4 +78,33 @@ void validate_sheared_channel(const CaseSpec& c) {
                      "friction is what drives the flow (a frictionless barrel conveys nothing)");
 }
 
+void check_dem_step_counts(const CaseSpec& c, double dt, double contact_time_s) {
+  const bool given = c.dem.time_step_s.has_value();
+  const std::string key = given ? "dem.time_step" : "dem.time_step_fraction";
+  const std::string value =
+      fmt::format("{}", given ? *c.dem.time_step_s : c.dem.time_step_fraction);
+  // What the time step is made of, for the message.
+  const std::string step =
+      given ? fmt::format("a time step of {:.4g} s against a contact time of {:.4g} s", dt,
+                          contact_time_s)
+            : fmt::format(
+                  "times the contact time {:.4g} s (of dem.normal_stiffness and the "
+                  "particle mass) gives a time step of {:.4g} s",
+                  contact_time_s, dt);
+  const std::string file = c.source.empty() ? "(case)" : c.source;
+  const double omega = c.operation.speed_rad_s;
+  const double per_turn = 2 * kPi / (omega * dt);
+  if (!(per_turn <= kMaxDemStepsPerTurn))
+    throw InputError(
+        file, key, value,
+        fmt::format("{}, and at operation.speed = {:.4g} rad/s ({:.4g} rpm) that is {:.3g} steps "
+                    "a screw turn; at most {:.0e} are allowed",
+                    step, omega, omega * 60 / (2 * kPi), per_turn, kMaxDemStepsPerTurn));
+  const double per_contact = contact_time_s / dt;
+  if (!(per_contact <= kMaxDemStepsPerContact))
+    throw InputError(file, key, value,
+                     fmt::format("{}: {:.3g} steps a contact time, at most {:.0e} are allowed",
+                                 step, per_contact, kMaxDemStepsPerContact));
+}
+
 }  // namespace screwflow

@@ -36,10 +36,10 @@ void add_export_liggghts_command(CLI::App& app) {
   sub->add_flag("--force", args->force,
                 "Replace an earlier deck in --out (a directory with screwflow_export.json) as a "
                 "whole, with everything in it");
-  sub->add_option(
-         "--chord-tolerance", args->o.chord_tolerance_m,
-         "Largest distance of a mesh chord from the analytic surface, m (default 0.01 d_p)")
-      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--chord-tolerance", args->o.chord_tolerance_m,
+                  "Largest distance of a mesh chord from the analytic surface, m: 0 (the default) "
+                  "for 0.01 d_p, else a finite number >= 1e-4 r_b (a finer mesh has millions of "
+                  "triangles); the default itself must be >= 1e-4 r_b");
   sub->add_option("--fill-steps", args->o.fill_steps,
                   "Growth steps of the filling (default 50 contact times)");
   sub->add_option("--settle-steps", args->o.settle_steps,
@@ -55,15 +55,7 @@ void add_export_liggghts_command(CLI::App& app) {
     throw CLI::RuntimeError(guarded([&]() {
       const CaseSpec c = load_case_args(args->c);
       check_dem_step_counts(c);
-      // The mesh has about (r_b / tolerance) triangles: below 1e-4 r_b it runs into millions and
-      // gigabytes (1e-9 m: over 10 GB before a file is written).
-      const double tol = args->o.chord_tolerance_m;
-      const double finest = 1e-4 * c.geometry.barrel_radius_m;
-      if (!std::isfinite(tol) || (tol > 0 && tol < finest))
-        throw UsageError(fmt::format(
-            "--chord-tolerance = {} m: must be 0 (0.01 d_p) or a finite number >= 1e-4 r_b = "
-            "{:.3g} m (a finer mesh has millions of triangles)",
-            tol, finest));
+      // make_deck checks --chord-tolerance (and its default) against the 1e-4 r_b floor.
       check_output_directory(args->out);
       // --force replaces the directory with everything in it: not the case being exported.
       check_not_inside(args->out, {{"the case file", args->c.path}});

@@ -100,29 +100,7 @@ void check_output_directory(const std::string& path) {
 
 void check_dem_step_counts(const CaseSpec& c) {
   const dem::ContactParameters k = dem::contact_parameters(c);
-  const double dt = k.time_step_s;
-  const bool given = c.dem.time_step_s.has_value();
-  const std::string key = given ? "dem.time_step" : "dem.time_step_fraction";
-  const std::string value =
-      fmt::format("{}", given ? *c.dem.time_step_s : c.dem.time_step_fraction);
-  // What the time step is made of, for the message.
-  const std::string step =
-      given ? fmt::format("a time step of {:.4g} s against a contact time of {:.4g} s", dt,
-                          k.contact_time_s)
-            : fmt::format(
-                  "times the contact time {:.4g} s (of dem.normal_stiffness and the "
-                  "particle mass) gives a time step of {:.4g} s",
-                  k.contact_time_s, dt);
-  const double per_turn = 2 * kPi / (c.operation.speed_rad_s * dt);
-  if (!(per_turn <= kMaxDemStepsPerTurn))
-    throw InputError(c.source, key, value,
-                     fmt::format("{}: {:.3g} steps a screw turn, at most {:.0e} are allowed", step,
-                                 per_turn, kMaxDemStepsPerTurn));
-  const double per_contact = k.contact_time_s / dt;
-  if (!(per_contact <= kMaxDemStepsPerContact))
-    throw InputError(c.source, key, value,
-                     fmt::format("{}: {:.3g} steps a contact time, at most {:.0e} are allowed",
-                                 step, per_contact, kMaxDemStepsPerContact));
+  screwflow::check_dem_step_counts(c, k.time_step_s, k.contact_time_s);
 }
 
 namespace {
@@ -133,10 +111,9 @@ bool same_file(const std::string& a, const std::string& b) {
   if (both) {
     // A device or FIFO (/dev/null twice, /dev/stdout) is written through, never replaced.
     if (!fs::is_regular_file(a, ea) || !fs::is_regular_file(b, eb)) return false;
-    std::error_code e;
-    const bool eq = fs::equivalent(a, b, e);
-    if (!e) return eq;
   }
+  // The names after symbolic links, not the inodes: an output is renamed over its own name only,
+  // so a hard link of an input (another name of the same inode) leaves the input as it was.
   std::error_code ca, cb;
   const fs::path pa = fs::weakly_canonical(a, ca), pb = fs::weakly_canonical(b, cb);
   if (ca || cb) return fs::path(a).lexically_normal() == fs::path(b).lexically_normal();

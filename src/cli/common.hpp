@@ -50,11 +50,7 @@ void check_output_file(const std::string& path);
 void check_output_directory(const std::string& path);
 
 // The DEM's time step against the screw turn and the contact time, before a run or an export:
-// throws InputError when a turn takes more than kMaxDemStepsPerTurn steps or a contact more than
-// kMaxDemStepsPerContact (a tiny dem.time_step or time_step_fraction, or a huge stiffness, would
-// overflow the step counts: 1e-300 s gave -9223372036854775808 steps a turn).
-inline constexpr double kMaxDemStepsPerTurn = 1e10;
-inline constexpr double kMaxDemStepsPerContact = 1e6;
+// screwflow::check_dem_step_counts (screwflow/case/case_io.hpp) with dem::contact_parameters(c).
 void check_dem_step_counts(const CaseSpec& c);
 
 // A file named by (option, path), e.g. {"case", "x.toml"} or {"--out", "r.json"}.

@@ -79,6 +79,24 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
     throw InputError(src, "geometry.shaft_diameter", g6(2 * g.shaft_radius_m),
                      "must be > 0 for export-liggghts (the shaft is exported as an STL mesh)");
   if (o.fill_steps == 0) throw InputError("(command line)", "--fill-steps", "0", "must be >= 1");
+  // The mesh has about (r_b / tolerance) triangles: below 1e-4 r_b it runs into millions and
+  // gigabytes (1e-9 m: over 10 GB before a file is written). The default 0.01 d_p is held to the
+  // same floor.
+  const double finest = 1e-4 * g.barrel_radius_m;
+  const double given_tol = o.chord_tolerance_m;
+  if (!(given_tol == 0 || (std::isfinite(given_tol) && given_tol >= finest)))
+    throw InputError("(command line)", "--chord-tolerance", g6(given_tol),
+                     fmt::format("must be 0 (0.01 d_p) or a finite number >= 1e-4 r_b = {:.3g} m "
+                                 "(a finer mesh has millions of triangles)",
+                                 finest));
+  const double chord_tol = given_tol > 0 ? given_tol : 0.01 * c.dem.particle_diameter_m;
+  if (!(chord_tol >= finest))
+    throw InputError(
+        "(command line)", "--chord-tolerance", "0",
+        fmt::format("the default 0.01 d_p = {:.3g} m (dem.particle_diameter = {:.4g} m) "
+                    "is below 1e-4 r_b = {:.3g} m (a finer mesh has millions of "
+                    "triangles): give a coarser --chord-tolerance",
+                    chord_tol, c.dem.particle_diameter_m, finest));
   const DemOptions& d = c.dem;
   Deck deck;
   DeckPlan& plan = deck.plan;
@@ -89,11 +107,9 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
   const double omega = c.operation.speed_rad_s;
   const double period_s = 2.0 * kPi / omega;
   // A whole number of steps per turn, as screwflow dem: dt = 2 pi / (omega n_turn) <= dt0.
+  // A count that overflows, or weeks of LIGGGHTS a turn, is bad input (as for screwflow dem).
+  check_dem_step_counts(c, k.time_step_s, k.contact_time_s);
   const double steps_per_turn = std::ceil(period_s / k.time_step_s);
-  if (!(steps_per_turn <= 1e10))  // a count that overflows, or weeks of LIGGGHTS a turn
-    throw InputError(src, "dem.time_step", g6(k.time_step_s),
-                     "gives " + g6(steps_per_turn) + " steps a screw turn at " + g6(omega) +
-                         " rad/s; at most 1e10 are allowed");
   plan.steps_per_turn = static_cast<long long>(steps_per_turn);
   plan.time_step_s = period_s / static_cast<double>(plan.steps_per_turn);
   plan.contact.time_step_s = plan.time_step_s;
@@ -102,8 +118,7 @@ Deck make_deck(const CaseSpec& c, const ExportOptions& o) {
   plan.growth_start = pk.growth_start;
 
   MeshOptions mo;
-  mo.chord_tolerance_m =
-      o.chord_tolerance_m > 0 ? o.chord_tolerance_m : 0.01 * d.particle_diameter_m;
+  mo.chord_tolerance_m = chord_tol;
   plan.meshes = triangulate_screw(g, mo);
 
   const long long tc_steps =

@@ -144,9 +144,19 @@ void fsync_directory(const std::string& dir) {
 
 OutputTarget resolve_output_target(const std::string& path) {
   if (path.empty()) bad_target("(output)", "an output file name must not be empty");
+  OutputTarget t;
+  // /dev/stdout, /dev/fd/N and /proc/self/fd/N of a pipe or terminal are links to 'pipe:[N]' or a
+  // device that only the kernel resolves: what the whole path names (stat follows the links) is
+  // written through under the name given.
+  struct stat whole {};
+  if (::stat(path.c_str(), &whole) == 0 && (S_ISFIFO(whole.st_mode) || S_ISCHR(whole.st_mode))) {
+    if (::access(path.c_str(), W_OK) != 0) bad_target(path, "cannot be written: not writable");
+    t.path = path;
+    t.kind = OutputKind::stream;
+    return t;
+  }
   struct stat st {};
   bool exists = false;
-  OutputTarget t;
   t.path = follow_links(path, st, exists);
   if (!exists) {
     require_writable_directory(path, parent_of(t.path));

@@ -140,6 +140,13 @@ TEST_CASE("TOML keys of too many dotted parts are refused before parsing", "[cas
   CHECK_THAT(rule_of("x = 1\n[" + key + ".a]\n"),
              Catch::Contains("line 2") && Catch::Contains("dotted parts"));
   CHECK_THAT(rule_of(key + ".a = 1\n"), Catch::Contains("line 1"));
+  // The key is named by its first 40 characters.
+  try {
+    check_toml_nesting("x = 1\n  [" + key + ".a]\n", "t.toml");
+    FAIL("not refused");
+  } catch (const InputError& e) {
+    CHECK(e.key() == key.substr(0, 40) + "...");
+  }
   // Dots in strings, comments and values are no key parts.
   const std::string dots(1000, '.');
   CHECK(rule_of("name = \"" + dots + "\"\n").empty());

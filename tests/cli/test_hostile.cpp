@@ -247,6 +247,21 @@ TEST_CASE("OutputsOntoFifosDevicesSymlinksDirectoriesAndSockets", "[cli][hostile
   CHECK(fs::is_symlink(dir / "link.json"));
   CHECK(nlohmann::json::parse(slurp((dir / "real.json").string()))["phi_b_deg"] ==
         expected["phi_b_deg"]);
+  // /dev/stdout (and /proc/self/fd/1) of a pipe links to 'pipe:[N]': written through, not refused.
+  for (const char* name : {"/dev/stdout", "/proc/self/fd/1"}) {
+    const fs::path piped = dir / "piped.json", rc = dir / "rc";
+    sh("( " + q(kCli) + " solve " + q(c) + " --out " + name + " 2>/dev/null; echo $? > " +
+       q(rc.string()) + " ) | cat > " + q(piped.string()));
+    INFO(name);
+    CHECK(slurp(rc.string()) == "0\n");
+    // The result, then solve's own summary line on the same standard output.
+    const std::string text = slurp(piped.string());
+    const auto end = text.find("\n}\n");
+    REQUIRE(end != std::string::npos);
+    CHECK(nlohmann::json::parse(text.substr(0, end + 2))["phi_b_deg"] == expected["phi_b_deg"]);
+    fs::remove(piped);
+    fs::remove(rc);
+  }
   // A dangling one creates its target.
   fs::create_symlink("made.json", dir / "dangling.json");
   CHECK(run_cli("solve " + c + " --out " + (dir / "dangling.json").string()).status == 0);
@@ -593,6 +608,14 @@ TEST_CASE("TomlKeysOfTensOfThousandsOfPartsAreBadInputNotACrash", "[cli][hostile
   // An override's key.
   expect_bad_input("solve " + source_path("cases/paper_pd2.toml") + " --set " + dotted(200) + "=1",
                    "dotted parts");
+  // An override of 50000 parts: the message clips the key (it was a 100 KB line on stderr).
+  const CliRun big =
+      run_cli("solve " + source_path("cases/paper_pd2.toml") + " --set " + dotted(50000) + "=1");
+  CHECK(big.status == 2);
+  CHECK_THAT(big.err, Catch::Contains("dotted parts"));
+  CHECK(big.err.size() < 400);
+  // A file's key is named by its first 40 characters.
+  expect_bad_input("solve " + (dir / "key.toml").string(), dotted(20) + "...");
   // The campaign settings of validate.
   fs::create_directory(dir / "campaign");
   write(dir / "campaign" / "datasets.toml", dotted(50000) + " = 1\n");
@@ -664,7 +687,7 @@ TEST_CASE("NumbersAtTheEdgesOfTheDoubleRangeAreValuesOrBadInput", "[cli][hostile
   expect_bad_input("dem " + small + out + " --stop-after-steps -2", "--stop-after-steps");
   // export-liggghts: a chord tolerance of 1e-9 m meshed for minutes into more than 10 GB; nan
   // was taken as the default.
-  for (const char* v : {"1e-9", "1e-308", "nan"})
+  for (const char* v : {"1e-9", "1e-308", "nan", "-1"})
     expect_bad_input("export-liggghts " + small + " --out " + (dir / "deck").string() +
                          " --chord-tolerance " + v,
                      "--chord-tolerance");
@@ -784,6 +807,12 @@ TEST_CASE("DemTimeStepsThatOverflowTheStepCountsAreBadInput", "[cli][hostile]") 
   expect_bad_input("dem " + source_path("cases/paper_pd2.toml") +
                        " --dry-run --set dem.particle_diameter=0.004 --set dem.time_step=1e-300",
                    "dem.time_step = 1e-300");
+  // A slow screw makes the turn long: the message names the speed beside the time step.
+  for (const std::string& cmd :
+       {"dem " + c + " --dry-run", "export-liggghts " + c + " --out " + (dir / "d").string()}) {
+    expect_bad_input(cmd + " --set operation.speed_rad_s=1e-9", "operation.speed = 1e-09 rad/s");
+    expect_bad_input(cmd + " --set operation.speed_rad_s=1e-9", "steps a screw turn");
+  }
   CHECK(listing(dir).empty());
 }
 
@@ -884,6 +913,13 @@ TEST_CASE("AnOutputOntoItsOwnInputOrAnotherOutputIsBadInput", "[cli][hostile]") 
   CHECK(slurp(x) == own);
   CHECK(slurp(t) == "friction.barrel\n0.3\n");
   CHECK_FALSE(fs::exists(f));
+  // A hard link of the case is another name: the result is renamed over that name only, and the
+  // case stays as it was.
+  fs::create_hard_link(dir / "x.toml", dir / "hard.json");
+  CHECK(run_cli("solve " + x + " --out " + (dir / "hard.json").string()).status == 0);
+  CHECK(slurp(x) == own);
+  CHECK(nlohmann::json::parse(slurp((dir / "hard.json").string())).contains("phi_b_deg"));
+  fs::remove(dir / "hard.json");
   // export-liggghts --force replaced a deck directory with the case file in it, deleting the case.
   const std::string small = slurp(source_path("tests/dem/data/small.toml"));
   fs::create_directory(dir / "deck");

@@ -124,6 +124,31 @@ TEST_CASE("A turn of more time steps than a count can hold is bad input", "[ligg
   c.operation.speed_rad_s = 1e-12;  // 2.7e17 steps a turn at the contact law's time step
   CHECK_THROWS_AS(make_deck(c, ExportOptions{}), InputError);
   CHECK_THROWS_WITH(make_deck(c, ExportOptions{}), Catch::Contains("steps a screw turn"));
+  // The speed is named beside the time step: it is the speed that makes the turn that long.
+  CHECK_THROWS_WITH(make_deck(c, ExportOptions{}),
+                    Catch::Contains("operation.speed = 1e-12 rad/s") &&
+                        Catch::Contains("dem.time_step_fraction = "));
+}
+
+TEST_CASE("A chord tolerance below 1e-4 r_b, or not a number, is bad input in the library",
+          "[liggghts][io]") {
+  // r_b = 5 mm: the floor is 5e-7 m. 1e-9 m meshed into more than 10 GB; nan was taken as the
+  // default.
+  const CaseSpec c = test_case();
+  for (const double tol : {1e-9, 4.9e-7, -1.0, std::nan(""), HUGE_VAL}) {
+    ExportOptions o;
+    o.chord_tolerance_m = tol;
+    CHECK_THROWS_AS(make_deck(c, o), InputError);
+    CHECK_THROWS_WITH(make_deck(c, o), Catch::Contains("--chord-tolerance"));
+  }
+  ExportOptions at_floor;
+  at_floor.chord_tolerance_m = 5e-7 * (1 + 1e-12);
+  CHECK(make_deck(c, at_floor).plan.meshes.flight.triangles.size() > 0);
+  // The default 0.01 d_p is held to the same floor: d_p = 10 um gives 1e-7 m < 5e-7 m.
+  CaseSpec fine = c;
+  fine.dem.particle_diameter_m = 1e-5;
+  CHECK_THROWS_WITH(make_deck(fine, ExportOptions{}),
+                    Catch::Contains("--chord-tolerance") && Catch::Contains("default 0.01 d_p"));
 }
 
 TEST_CASE("The initial particles reach the target solid fraction, clear of walls and of each other",

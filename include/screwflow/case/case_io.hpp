@@ -46,9 +46,20 @@ void check_input_file(const std::string& path, std::size_t max_bytes, const std:
 // TOML text whose keys or table names have more dotted parts than this is bad input: the parser
 // recurses once a part, and tens of thousands of them ("[a.a.a. ...]") overflow the stack.
 inline constexpr std::size_t kMaxTomlKeyParts = 128;
-// Throws InputError naming source and the line for a key or table name of kMaxTomlKeyParts dotted
-// parts or more; call it before toml::parse on text from outside.
+// Throws InputError naming source, the line and the key's first 40 characters for a key or table
+// name of more than kMaxTomlKeyParts dotted parts; call it before toml::parse on text from outside.
 void check_toml_nesting(std::string_view text, const std::string& source);
+
+// The DEM's step counts, for screwflow dem and export-liggghts alike: a screw turn of at most
+// kMaxDemStepsPerTurn time steps (2 pi / (omega dt)) and a contact time of at most
+// kMaxDemStepsPerContact (t_c / dt); beyond them the counts overflow (dt = 1e-300 s gave
+// -9223372036854775808 steps a turn) or a run takes weeks.
+inline constexpr double kMaxDemStepsPerTurn = 1e10;
+inline constexpr double kMaxDemStepsPerContact = 1e6;
+// Throws InputError naming the time step's key (dem.time_step, or dem.time_step_fraction when no
+// time step is given) and, for the turn, operation.speed beside it. time_step_s and contact_time_s
+// are those of the contact law (dem::contact_parameters, liggghts::contact_set).
+void check_dem_step_counts(const CaseSpec& c, double time_step_s, double contact_time_s);
 
 // Reads a case file and applies overrides of the form "section.key=value" (value in TOML syntax;
 // a bare word is taken as a string). Throws InputError on any problem, before anything is computed.
