@@ -205,8 +205,7 @@ CapacitySolve solve_for_capacity(const CaseSpec& c, double target, bool volumetr
           "delivers it",
           target, unit, out.spec.operation.speed_rad_s * 60 / (2 * kPi), to_string(r.closure),
           to_string(r.status), q, unit, r.message);
-      if (k > 0) out.spec = c;
-      return out;
+      return out;  // spec is the case result was solved for
     }
     if (std::abs(q - target) <= 1e-9 * target && k > 0) {
       out.met = true;
@@ -214,6 +213,7 @@ CapacitySolve solve_for_capacity(const CaseSpec& c, double target, bool volumetr
                                 out.spec.operation.speed_rad_s * 60 / (2 * kPi), q, unit);
       return out;
     }
+    const double solved = out.spec.operation.speed_rad_s;  // the speed that gave q
     out.spec.operation.speed_rad_s *= target / q;
     // 1e308 t/h: no speed (in rad/s and in rpm) is a number.
     if (!std::isfinite(out.spec.operation.speed_rad_s * 60 / (2 * kPi))) {
@@ -221,8 +221,8 @@ CapacitySolve solve_for_capacity(const CaseSpec& c, double target, bool volumetr
       out.message = fmt::format(
           "the capacity {:.6g} {} cannot be met: at {:.6g} rpm the discharge is {:.6g} {}, and "
           "the speed that would deliver it is beyond the range of numbers",
-          target, unit, c.operation.speed_rad_s * 60 / (2 * kPi), q, unit);
-      out.spec = c;
+          target, unit, solved * 60 / (2 * kPi), q, unit);
+      out.spec.operation.speed_rad_s = solved;  // the case result was solved for
       return out;
     }
     out.result = solve(out.spec);

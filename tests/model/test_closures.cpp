@@ -10,6 +10,7 @@
 #include <fstream>
 #include <thread>
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
 #include "model/nlp.hpp"
@@ -313,4 +314,26 @@ TEST_CASE("SolvesFromTwoThreadsGiveTheSerialResults", "[model][closures]") {
   a.join();
   b.join();
   for (std::size_t i = 0; i < cases.size(); ++i) CHECK(parallel[i] == serial[i]);
+}
+
+TEST_CASE("solve_for_capacity returns the case its result was solved for", "[model][capacity]") {
+  const CaseSpec c = make_case(2.0, Closure::least_squares, 0.5, 0.3, 0.3);
+  const SolveResult at_case = solve(c);
+  REQUIRE(at_case.status == Status::converged);
+  const double q0 = at_case.discharge.mass_kg_s;
+  REQUIRE(q0 > 0);
+  // Met: the discharge is linear in omega (no closure's phi_b depends on it).
+  const CapacitySolve met = solve_for_capacity(c, 3 * q0, false);
+  CHECK(met.met);
+  CHECK(met.spec.operation.speed_rad_s == Approx(3 * c.operation.speed_rad_s).epsilon(1e-9));
+  CHECK(met.result.discharge.mass_kg_s == Approx(3 * q0).epsilon(1e-9));
+  // Not met (no speed is a number): the speed in the message and in spec is the one that gave
+  // the result's discharge.
+  const CapacitySolve huge = solve_for_capacity(c, 1e308, false);
+  CHECK_FALSE(huge.met);
+  CHECK_THAT(huge.message, Catch::Contains("beyond the range of numbers"));
+  const SolveResult again = solve(huge.spec);
+  CHECK(again.discharge.mass_kg_s == Approx(huge.result.discharge.mass_kg_s).epsilon(1e-12));
+  CHECK_THAT(huge.message, Catch::Contains(fmt::format(
+                               "at {:.6g} rpm", huge.spec.operation.speed_rad_s * 60 / (2 * kPi))));
 }

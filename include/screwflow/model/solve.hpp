@@ -119,7 +119,7 @@ SolveResult solve(const CaseSpec& c);
 struct CapacitySolve {
   bool met = false;
   std::string message;
-  CaseSpec spec;  // the case at the solved speed (the input case when not met)
+  CaseSpec spec;  // the case result was solved for: at the solved speed, or the last one tried
   SolveResult result;
 };
 CapacitySolve solve_for_capacity(const CaseSpec& c, double target, bool volumetric);
