@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "screwflow/core/version.hpp"
+#include "screwflow/report/gnuplot.hpp"
 #include "screwflow/report/interrupt.hpp"
 
 namespace {
@@ -86,7 +87,6 @@ int main(int argc, char** argv) {
          "--threads", [](const int& n) { screwflow::cli::apply_threads(n); },
          "OpenMP threads for parallel work (0 = OMP_NUM_THREADS or all cores); results do not "
          "depend on it")
-      ->check(CLI::Range(0, 4096))
       ->default_str("0")
       ->trigger_on_parse();
   // Global, before or after the command: progress and notes on stderr for every command.
@@ -108,8 +108,8 @@ int main(int argc, char** argv) {
   for (CLI::App* sub : app.get_subcommands({}))
     for (CLI::Option* o : sub->get_options())
       if (o->get_default_str() == "[]") o->default_str("");
-  // An empty value ("", an unset shell variable, "0.1,,0.2") is no value: CLI11 reads it as 0 for
-  // a number and "" as standard output for --out. Every option that takes a value refuses it.
+  // An empty value ("" or an unset shell variable) is no value: CLI11 reads it as 0 for a number
+  // and "" as standard output for --out. Every option that takes a value refuses it.
   const CLI::Validator non_empty(
       [](std::string& s) { return s.empty() ? std::string("an empty value is not a value") : ""; },
       "", "non-empty");
@@ -118,6 +118,37 @@ int main(int argc, char** argv) {
   for (CLI::App* a : apps)
     for (CLI::Option* o : a->get_options())
       if (o->get_type_size() != 0) o->check(non_empty);
+  // After non_empty, so that --threads '' is named an empty value rather than out of range.
+  app.get_option("--threads")->check(CLI::Range(0, 4096));
+  // CLI11 drops the empty elements of a list ("0.1,,0.2" is read as 0.1,0.2): the raw text of a
+  // delimited option of the command given is checked here.
+  {
+    CLI::App* cmd = nullptr;
+    for (int i = 1; i < argc && !cmd; ++i)
+      for (CLI::App* sub : app.get_subcommands({}))
+        if (sub->check_name(argv[i])) cmd = sub;
+    for (int i = 1; cmd && i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a.size() < 3 || a.compare(0, 2, "--") != 0) continue;
+      const auto eq = a.find('=');
+      const std::string name = a.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+      const CLI::Option* o = nullptr;
+      for (const CLI::Option* x : cmd->get_options())
+        if (x->check_lname(name)) o = x;
+      if (!o || o->get_delimiter() == '\0') continue;
+      const char d = o->get_delimiter();
+      const std::string v = eq != std::string::npos ? a.substr(eq + 1)
+                            : i + 1 < argc          ? std::string(argv[i + 1])
+                                                    : std::string();
+      const std::string dd(2, d);
+      if (!v.empty() && (v.front() == d || v.back() == d || v.find(dd) != std::string::npos)) {
+        std::cerr << "screwflow: bad input: --" << name << ": an empty element in '"
+                  << screwflow::one_line(v) << "' is not a value (see screwflow "
+                  << cmd->get_name() << " --help)\n";
+        return screwflow::cli::kExitBadInput;
+      }
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

@@ -185,6 +185,13 @@ TEST_CASE("BadOverridesFilesAndOutputsAreRejectedWithStatusTwo", "[cli][hardenin
        "--points: an empty value"},
       {"an empty output path", "solve " + good + " --out ''", "--out: an empty value"},
       {"an empty case path", "solve ''", "case: an empty value"},
+      {"an empty thread count", "--threads '' solve " + good, "--threads: an empty value"},
+      // CLI11 dropped an empty list element: rheometry --points 0.1,,0.2 ran two points.
+      {"an empty list element",
+       "rheometry " + good + " --points 0.1,,0.2 --out " + (dir / "rh").string(),
+       "--points: an empty element in '0.1,,0.2'"},
+      {"a trailing list delimiter",
+       "rheometry " + good + " --points=0.1, --out " + (dir / "rh").string(), "an empty element"},
   };
   for (const auto& b : bads) {
     INFO(b.what);
