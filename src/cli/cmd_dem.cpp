@@ -216,7 +216,7 @@ std::string hms(double s) {
 // The rate behind the estimate before a run, particle-steps per wall-clock second of one thread:
 // measured with `screwflow dem tests/dem/data/small.toml --set geometry.barrel_diameter=0.016 --set
 // geometry.shaft_diameter=0.006 --threads 1` (2728 particles, Release build, DEM of d35ebfd) at
-// 6.7e6 - 7.2e6 on the 2-core development machine under a load of 1.6, and 7.1e6 - 8.7e6 from 3k to
+// 6.7e6 - 7.2e6 on the 2-core development machine under a load of 1.6, and 7.1e6 - 8.6e6 from 3k to
 // 200k particles (README, DEM performance); 5e6 leaves room for a busy machine, so on an idle one
 // the estimate errs long. Threads beyond the machine's cores add nothing; up to them they are
 // assumed to scale perfectly, which errs short. The run's own rate is on the progress line and in
@@ -227,15 +227,18 @@ std::string estimate_text(const std::string& name, const dem::RunPlan& p) {
   const long long to_run = p.total_steps - p.first_step;
   const double work = static_cast<double>(to_run) * static_cast<double>(p.particles);
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const double rate = kCalibratedParticleStepsPerThreadSecond * std::clamp(p.threads, 1, cores);
+  const int used = std::clamp(p.threads, 1, cores);
+  const double rate = kCalibratedParticleStepsPerThreadSecond * used;
   std::string resumed;
   if (p.first_step > 0) resumed = fmt::format(", {} of them still to run", to_run);
   return fmt::format(
       "screwflow dem: {}: {} particles, {} steps of {:.4g} s ({} a screw turn){}: {:.3g} "
       "particle-steps; estimated wall time {} (an estimate, at a calibrated {:.3g} "
-      "particle-steps/s on {} thread(s); the progress line shows the measured rate)\n",
+      "particle-steps/s on {} thread(s), {} core(s){}; the progress line shows the measured "
+      "rate)\n",
       name, p.particles, p.total_steps, p.time_step_s, p.steps_per_turn, resumed, work,
-      hms(work / rate), rate, p.threads);
+      hms(work / rate), rate, used, cores,
+      p.threads > used ? fmt::format(", of the {} thread(s) asked", p.threads) : std::string());
 }
 
 // The format of --plot from its extension: svg, png or pdf, the rule of every --plot.

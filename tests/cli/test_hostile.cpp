@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -789,6 +790,22 @@ TEST_CASE("StandardInputAndOutputWhereTheyCannotBe", "[cli][hostile]") {
   CHECK(listing(dir).empty());
   // The case and the run table cannot both be standard input (the table was read as empty).
   expect_bad_input("batch - --table - < " + source_path("cases/paper_pd2.toml"), "both '-'");
+}
+
+TEST_CASE("TheDemEstimateNamesTheThreadsItCountsAndTheCores", "[cli][hostile]") {
+  // dem.threads = 1024 on two cores was announced at 1e+07 particle-steps/s "on 1024 thread(s)":
+  // the rate counts the threads up to the cores, and the text says so.
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (cores == 0 || cores >= 1024) {
+    WARN("the core count is unknown or >= 1024: the capped estimate is not reached here");
+    return;
+  }
+  const CliRun r = run_cli("dem " + source_path("tests/dem/data/small.toml") +
+                           " --dry-run --set dem.threads=1024");
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.err,
+             Catch::Contains("on " + std::to_string(cores) + " thread(s), " +
+                             std::to_string(cores) + " core(s), of the 1024 thread(s) asked"));
 }
 
 TEST_CASE("DemTimeStepsThatOverflowTheStepCountsAreBadInput", "[cli][hostile]") {
