@@ -231,10 +231,15 @@ void check_options(const CaseSpec& base, const OptimizeOptions& o) {
   if (o.grid_points != 0 && o.grid_points < 3)
     throw InputError(cl, "--grid-points", std::to_string(o.grid_points), "must be >= 3 (0: auto)");
   // The grid has at least 3 values a variable, all built and solved at once: 13 variables were
-  // 1.6 million points and std::bad_alloc (or the machine's memory).
-  if (o.global == GlobalStage::grid && o.variables.size() > 8)
+  // 1.6 million points and std::bad_alloc (or the machine's memory). 3^n points may be at most a
+  // sweep's kMaxSweepPoints (n <= 10 for 1e5).
+  std::size_t max_grid_variables = 0;
+  for (double points = 3; points <= kMaxSweepPoints; points *= 3) ++max_grid_variables;
+  if (o.global == GlobalStage::grid && o.variables.size() > max_grid_variables)
     throw InputError(cl, "--vary", fmt::format("{} variables", o.variables.size()),
-                     "the grid stage takes at most 8 (at least 3^n points); use --global direct");
+                     fmt::format("the grid stage takes at most {} (at least 3^n points, at most "
+                                 "{:.0f} as in a sweep); use --global direct",
+                                 max_grid_variables, kMaxSweepPoints));
   if (o.max_evaluations < 1)
     throw InputError(cl, "--max-evaluations", std::to_string(o.max_evaluations), "must be >= 1");
   if (o.direct_evaluations < 10)

@@ -894,16 +894,21 @@ TEST_CASE("SweepsAndGridsTooLargeToHoldAreBadInput", "[cli][hostile]") {
                        "frictionless,isotropic",
                    "at most 100000 points");
   std::string vary = "geometry.pitch_ratio", bounds = " --bounds 1,3";
-  for (const char* k : {"friction.barrel", "friction.shaft", "friction.flight",
-                        "material.solid_fraction", "geometry.shaft_ratio", "operation.speed_rpm",
-                        "model.lateral_stress_ratio", "material.particle_density"}) {
+  for (const char* k :
+       {"friction.barrel", "friction.shaft", "friction.flight", "material.solid_fraction",
+        "geometry.shaft_ratio", "operation.speed_rpm", "model.lateral_stress_ratio",
+        "material.particle_density", "geometry.flight_thickness", "geometry.clearance"}) {
     vary += std::string(",") + k;
-    bounds += std::string(" --bounds ") + k + "=" +
-              (std::string(k) == "material.particle_density" ? "2000,3000"
-               : std::string(k) == "operation.speed_rpm"     ? "50,60"
-                                                             : "0.2,0.3");
+    bounds +=
+        std::string(" --bounds ") + k + "=" +
+        (std::string(k) == "material.particle_density" ? "2000,3000"
+         : std::string(k) == "operation.speed_rpm"     ? "50,60"
+         : std::string(k).rfind("geometry.", 0) == 0 && std::string(k) != "geometry.shaft_ratio"
+             ? "0.001,0.002"
+             : "0.2,0.3");
   }
-  expect_bad_input("optimize " + c + " --vary " + vary + bounds, "at most 8");
+  // 11 variables: 3^11 = 177147 grid points, more than a sweep's 1e5 (10 would be 59049).
+  expect_bad_input("optimize " + c + " --vary " + vary + bounds, "at most 10");
 }
 
 TEST_CASE("AnOutputOntoItsOwnInputOrAnotherOutputIsBadInput", "[cli][hostile]") {
