@@ -237,3 +237,9 @@ std::string closest_match(std::string_view word,
 }
 
 }  // namespace screwflow::detail
+
+namespace screwflow {
+std::string printable(std::string_view s) {
+  return detail::printable(s);
+}
+}  // namespace screwflow

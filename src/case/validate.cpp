@@ -45,10 +45,10 @@ void validate_case(const CaseSpec& c) {
   const auto& o = c.operation;
   if (o.inlet_head_m && !(*o.inlet_head_m > 0 && std::isfinite(*o.inlet_head_m)))
     bad("operation.inlet_head", *o.inlet_head_m, "must be a finite number > 0 (m)");
-  // The head's pressure nu rho_p g H (g = 9.80665 m/s^2, as in solve): a finite head can give an
+  // The head's pressure nu rho_p g H (g = kStandardGravity, as in solve): a finite head can give an
   // infinite pressure (1e308 m), which every result would then hold.
-  if (o.inlet_head_m &&
-      !std::isfinite(m.solid_fraction * m.particle_density_kg_m3 * 9.80665 * *o.inlet_head_m))
+  if (o.inlet_head_m && !std::isfinite(m.solid_fraction * m.particle_density_kg_m3 *
+                                       kStandardGravity * *o.inlet_head_m))
     bad("operation.inlet_head", *o.inlet_head_m,
         "gives an infinite barrel pressure nu rho_p g H: must give a finite one");
   if (o.barrel_pressure_pa && !(*o.barrel_pressure_pa > 0 && std::isfinite(*o.barrel_pressure_pa)))

@@ -57,7 +57,6 @@ void fill_common(const CaseSpec& c, SolveResult& r) {
   r.torque_per_pressure_m3 = 2 * kPi * c.friction.barrel * rb * rb * std::cos(r.phi_b_rad) * pb0;
   r.power_per_pressure_m3_s = omega * r.torque_per_pressure_m3;
   // The pressure: given, or the hydrostatic head of the bulk, P = nu rho_p g H.
-  constexpr double kStandardGravity = 9.80665;  // m/s^2 (ISO 80000-3)
   const auto& op = c.operation;
   if (op.barrel_pressure_pa)
     r.barrel_pressure_pa = *op.barrel_pressure_pa;

@@ -180,15 +180,8 @@ ValidationReport validate_campaign(const std::string& directory) {
   // newline) would reach the terminal.
   for (const auto& d : dirs) {
     const std::string name = d.filename().string();
-    std::string shown;
-    bool control = false;
-    for (unsigned char ch : name) {
-      control = control || ch < 0x20 || ch == 0x7f;
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", static_cast<unsigned>(ch));
-      shown += ch < 0x20 || ch == 0x7f ? std::string(hex) : std::string(1, static_cast<char>(ch));
-    }
-    if (control)
+    const std::string shown = printable(name);
+    if (shown != name)
       throw InputError(d.parent_path().string(), "(dataset name)", shown,
                        "must be printable: no control characters (newline, tab, escape ...)");
   }

@@ -159,3 +159,9 @@ TEST_CASE("TOML keys of too many dotted parts are refused before parsing", "[cas
   // A quoted key part with dots inside counts as one part.
   CHECK(rule_of("\"" + dots + "\" = 1\n").empty());
 }
+
+TEST_CASE("printable shows control characters as escapes and leaves the rest", "[case]") {
+  CHECK(printable("x\033[2Jy") == "x\\x1b[2Jy");
+  CHECK(printable("a\nb\tc\x7f") == "a\\nb\\tc\\x7f");
+  CHECK(printable("pd3_mu0.3 \\ ok") == "pd3_mu0.3 \\ ok");
+}

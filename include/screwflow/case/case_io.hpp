@@ -33,6 +33,10 @@ inline constexpr double kMaxNonlocalAmplitude = 100;  // model.nonlocal_amplitud
 // The source name of a case read from standard input (load_case("-")).
 inline constexpr const char* kStdinSource = "<stdin>";
 
+// s with control characters shown as escapes (\n, \t, \x1b), so that a name in a message or a
+// report stays one line and sends nothing to the terminal.
+std::string printable(std::string_view s);
+
 // Reads an input file whole: a regular file (after symbolic links) of at most max_bytes, or
 // standard input for "-" (at most max_bytes). what names it in messages ("case file"). Throws
 // InputError naming the path, what and the rule: no such file, a directory, a device or FIFO, too

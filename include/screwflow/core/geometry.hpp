@@ -10,6 +10,8 @@
 namespace screwflow {
 
 inline constexpr double kPi = 3.14159265358979323846;
+// Standard gravity, m/s^2 (ISO 80000-3): the inlet head's pressure nu rho_p g H.
+inline constexpr double kStandardGravity = 9.80665;
 
 // A vector in the local cylindrical basis (e_r, e_theta, e_z).
 struct CylVec {
