@@ -123,7 +123,7 @@ void add_optimize_command(CLI::App& app) {
       ->type_name("VALUE[UNIT]");
   sub->add_option("--vary", a->vary,
                   "Comma-separated design variables: pitch_ratio, shaft_ratio or any numeric case "
-                  "key")
+                  "key (the grid stage takes at most 10: 3^n <= 1e5 points)")
       ->capture_default_str();
   sub->add_option("--bounds", a->bounds,
                   "Bounds of a variable: VAR=LO,HI, or LO,HI for the next variable in --vary order "
@@ -136,8 +136,10 @@ void add_optimize_command(CLI::App& app) {
   sub->add_option("--min-discharge", a->min_discharge, "Constraint: bulk discharge >= m^3/s")
       ->type_name("M3_S")
       ->default_str("none");
-  sub->add_option("--global", a->global,
-                  "Global stage: grid (bracketing sweep) or direct (NLopt GN_DIRECT_L)")
+  sub->add_option(
+         "--global", a->global,
+         "Global stage: grid (bracketing sweep, at least 3^n points, at most 10 variables) or "
+         "direct (NLopt GN_DIRECT_L, any number)")
       ->check(CLI::IsMember({"grid", "direct"}))
       ->capture_default_str();
   sub->add_option(

@@ -138,7 +138,9 @@ void add_sweep_command(CLI::App& app) {
       ->required();
   sub->add_option("--from", a->from, "First value (the key's case-file unit)")->required();
   sub->add_option("--to", a->to, "Last value")->required();
-  sub->add_option("--points", a->points, "Number of values, from and to included")
+  sub->add_option("--points", a->points,
+                  "Number of values, from and to included (a sweep has at most 1e5 points in all: "
+                  "closures x --points x --points2)")
       ->capture_default_str();
   sub->add_option("--param2", a->param2, "Second key, for a two-way table (varies slowest)");
   sub->add_option("--from2", a->from2, "First value of --param2");
