@@ -620,12 +620,14 @@ void add_rheometry_command(CLI::App& app) {
                   "Particles in the wall-shear cell, rough top included (default 400)")
       ->type_name("N");
   sub->add_option("--pressure", a->pressure,
-                  "Imposed normal stress P (Pa); default k_n / (1000 d_p), overlaps ~1e-3 d_p")
+                  "Imposed normal stress P (Pa); default k_n / (1000 d_p), overlaps ~1e-3 d_p; "
+                  "its stiffness number k_n / (P d_p) must be in [10, 1e7]")
       ->type_name("PA");
   sub->add_option("--transient-strain", a->transient_strain,
-                  "Strain discarded before averaging (default 1)")
+                  "Strain discarded before averaging, in [0, 1000] (default 1)")
       ->type_name("S");
-  sub->add_option("--average-strain", a->average_strain, "Strain averaged (default 2)")
+  sub->add_option("--average-strain", a->average_strain,
+                  "Strain averaged, in (0, 1000] (default 2)")
       ->type_name("S");
   sub->add_option("--threads", a->threads, "Cells run at the same time (default 1)")
       ->type_name("N");
