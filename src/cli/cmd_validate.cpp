@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -221,17 +220,8 @@ std::string report_table(const ValidationReport& rep) {
 // Throws UsageError when an output lies in a dataset's directory, whose files validate reads: a
 // report written over a DEM run's summary.json or walls.csv would destroy the data it judged.
 void check_outside_dataset(const DatasetValidation& v, const std::vector<NamedPath>& outputs) {
-  namespace fs = std::filesystem;
-  std::error_code e1;
-  const fs::path data = fs::weakly_canonical(v.directory, e1);
-  if (e1) return;
   for (const auto& [option, path] : outputs) {
-    if (path.empty() || path == "-") continue;
-    std::error_code e2;
-    const fs::path out = fs::weakly_canonical(path, e2);
-    if (e2) continue;
-    const fs::path rel = out.lexically_relative(data);
-    if (!rel.empty() && *rel.begin() != "..")
+    if (lies_in(path, v.directory))
       throw UsageError(option + " " + path + ": lies in the directory of dataset " + v.name + " (" +
                        v.directory + "), whose files validate reads; write it elsewhere");
   }
@@ -260,8 +250,7 @@ void add_validate_command(CLI::App& app) {
       check_output_file(args->out);
       check_output_file(args->plot);
       const std::vector<NamedPath> outputs = {{"--out", args->out}, {"--plot", args->plot}};
-      check_outputs_apart({{"campaign's datasets.toml", args->dir + "/datasets.toml"}},
-                          outputs);
+      check_outputs_apart({{"campaign's datasets.toml", args->dir + "/datasets.toml"}}, outputs);
       const ValidationReport rep = validate_campaign(args->dir);
       for (const DatasetValidation& v : rep.cases) check_outside_dataset(v, outputs);
       const nlohmann::json j = report_json(rep);

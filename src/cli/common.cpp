@@ -139,18 +139,20 @@ void check_outputs_apart(const std::vector<NamedPath>& inputs,
   }
 }
 
-void check_not_inside(const std::string& dir, const std::vector<NamedPath>& inputs) {
+bool lies_in(const std::string& path, const std::string& dir) {
   namespace fs = std::filesystem;
-  std::error_code e1;
-  const fs::path out = fs::weakly_canonical(dir, e1);
-  if (e1) return;
+  if (path.empty() || path == "-") return false;
+  std::error_code e1, e2;
+  const fs::path d = fs::weakly_canonical(dir, e1);
+  const fs::path p = fs::weakly_canonical(path, e2);
+  if (e1 || e2) return false;
+  const fs::path rel = p.lexically_relative(d);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+void check_not_inside(const std::string& dir, const std::vector<NamedPath>& inputs) {
   for (const auto& [what, path] : inputs) {
-    if (path.empty() || path == "-") continue;
-    std::error_code e2;
-    const fs::path in = fs::weakly_canonical(path, e2);
-    if (e2) continue;
-    const fs::path rel = in.lexically_relative(out);
-    if (!rel.empty() && *rel.begin() != "..")
+    if (lies_in(path, dir))
       throw UsageError("--out " + dir + ": holds " + what + " " + path +
                        ", which replacing the directory would delete; choose another --out");
   }

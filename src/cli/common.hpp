@@ -61,6 +61,10 @@ using NamedPath = std::pair<std::string, std::string>;
 void check_outputs_apart(const std::vector<NamedPath>& inputs,
                          const std::vector<NamedPath>& outputs);
 
+// Whether path (a file or directory, existing or not) is dir or lies under it, after symbolic links;
+// false when either cannot be resolved. "" and "-" lie nowhere.
+bool lies_in(const std::string& path, const std::string& dir);
+
 // Throws UsageError when an input (a file or directory) lies in or is the output directory dir,
 // which --force replaces as a whole. "-" is skipped.
 void check_not_inside(const std::string& dir, const std::vector<NamedPath>& inputs);

@@ -68,6 +68,25 @@ std::string bundled(const std::string& file, const std::string& name_line) {
   return out;
 }
 
+// A tiny exported deck in dir/deck (no LIGGGHTS run) and the path of the particle dump that
+// import-liggghts reads first, for tests that write that dump themselves.
+struct ExportedDeck {
+  std::string deck, dump;
+};
+ExportedDeck export_small_deck(const fs::path& dir) {
+  write(dir / "d.toml", bundled("paper_pd2.toml", "name = \"d\"") +
+                            "[dem]\nparticle_diameter = 0.004\nturns_average = 1\n");
+  ExportedDeck e;
+  e.deck = (dir / "deck").string();
+  REQUIRE(run_cli("export-liggghts " + (dir / "d.toml").string() + " --out " + e.deck +
+                  " --fill-steps 10 --settle-steps 10 --run-steps 20")
+              .status == 0);
+  const auto meta = nlohmann::json::parse(slurp(e.deck + "/screwflow_export.json"));
+  e.dump = e.deck + "/post/particles_" +
+           std::to_string(meta["average_start_step"].get<long long>()) + ".dump";
+  return e;
+}
+
 bool have_gnuplot() {
   return std::system("command -v gnuplot >/dev/null 2>&1") == 0;
 }
@@ -364,15 +383,8 @@ TEST_CASE("InputsThatAreNotRegularFilesOrTooLargeAreBadInput", "[cli][hostile]")
 
 TEST_CASE("LiggghtsDumpsBeyondTheLimitsAreBadInput", "[cli][hostile]") {
   const auto dir = scratch_dir("hostile_dumps");
-  write(dir / "d.toml", bundled("paper_pd2.toml", "name = \"d\"") +
-                            "[dem]\nparticle_diameter = 0.004\nturns_average = 1\n");
-  const std::string deck = (dir / "deck").string();
-  REQUIRE(run_cli("export-liggghts " + (dir / "d.toml").string() + " --out " + deck +
-                  " --fill-steps 10 --settle-steps 10 --run-steps 20")
-              .status == 0);
-  const auto meta = nlohmann::json::parse(slurp(deck + "/screwflow_export.json"));
-  const std::string dump = deck + "/post/particles_" +
-                           std::to_string(meta["average_start_step"].get<long long>()) + ".dump";
+  const ExportedDeck exported = export_small_deck(dir);
+  const std::string &deck = exported.deck, &dump = exported.dump;
   // A dump claiming 10^12 atoms in a few bytes: refused before anything is allocated.
   write(dump,
         "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1000000000000\nITEM: BOX BOUNDS\nITEM: ATOMS id "
@@ -860,15 +872,8 @@ TEST_CASE("ValidateShowsNoNumbersForAPredictionThatFailed", "[cli][hostile]") {
 TEST_CASE("LiggghtsDumpRowsWithANegativeRadiusAreBadInput", "[cli][hostile]") {
   // A dump row with radius -1 was averaged in (a negative volume in the solid fraction), exit 0.
   const auto dir = scratch_dir("hostile_dump_rows");
-  write(dir / "d.toml", bundled("paper_pd2.toml", "name = \"d\"") +
-                            "[dem]\nparticle_diameter = 0.004\nturns_average = 1\n");
-  const std::string deck = (dir / "deck").string();
-  REQUIRE(run_cli("export-liggghts " + (dir / "d.toml").string() + " --out " + deck +
-                  " --fill-steps 10 --settle-steps 10 --run-steps 20")
-              .status == 0);
-  const auto meta = nlohmann::json::parse(slurp(deck + "/screwflow_export.json"));
-  const std::string dump = deck + "/post/particles_" +
-                           std::to_string(meta["average_start_step"].get<long long>()) + ".dump";
+  const ExportedDeck exported = export_small_deck(dir);
+  const std::string &deck = exported.deck, &dump = exported.dump;
   const std::string header =
       "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff pp\n-1 1\n-1 1\n0 1\n"
       "ITEM: ATOMS id radius x y z vx vy vz omegax omegay omegaz f_force_wbarrel[1] "
