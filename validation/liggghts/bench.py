@@ -19,6 +19,7 @@ carry the noise of whatever else runs.
 import argparse
 import json
 import os
+import shutil
 import re
 import subprocess
 import sys
@@ -68,6 +69,16 @@ def main():
     setargs = [x for s in sets for x in ("--set", s)]
     work = a.keep or tempfile.mkdtemp(prefix="screwflow_bench_")
     os.makedirs(work, exist_ok=True)
+    try:
+        bench(a, setargs, sets, work)
+    finally:
+        if not a.keep:  # the runs' scratch (decks, dumps, dem outputs) goes with the run
+            shutil.rmtree(work, ignore_errors=True)
+
+
+def bench(a, setargs, sets, work):
+    """Exports the deck into work, runs LIGGGHTS on 1 and 2 ranks and screwflow dem on 1 and 2
+    threads there, and prints the table and the ratios."""
     rows = []
     deck = os.path.join(work, "deck")
     out, _ = run([a.screwflow, "export-liggghts", a.case, *setargs, "--out", deck,
