@@ -26,7 +26,6 @@ inline std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-
 // args is appended to the executable path as shell words (quote them yourself).
 inline CliRun run_cli(const std::string& args) {
   static int counter = 0;
@@ -47,6 +46,15 @@ inline CliRun run_cli(const std::string& args) {
 
 inline std::string source_path(const std::string& rel) {
   return std::string(SCREWFLOW_SOURCE_DIR) + "/" + rel;
+}
+
+// A three-dataset copy of the committed validation campaign (its datasets.toml and the runs
+// pd1_mu0.3, pd3_mu0.3, pd5_mu0.3) in dir, for tests that corrupt or write next to it.
+inline void copy_campaign(const std::filesystem::path& dir) {
+  const std::filesystem::path campaign = source_path("validation/campaign");
+  std::filesystem::copy_file(campaign / "datasets.toml", dir / "datasets.toml");
+  for (const char* d : {"pd1_mu0.3", "pd3_mu0.3", "pd5_mu0.3"})
+    std::filesystem::copy(campaign / d, dir / d, std::filesystem::copy_options::recursive);
 }
 
 }  // namespace screwflow::testing

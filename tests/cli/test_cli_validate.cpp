@@ -14,18 +14,6 @@
 using namespace screwflow::testing;
 namespace fs = std::filesystem;
 
-namespace {
-
-// A three-dataset copy of the committed campaign in dir.
-void copy_campaign(const fs::path& dir) {
-  const fs::path campaign = source_path("validation/campaign");
-  fs::copy_file(campaign / "datasets.toml", dir / "datasets.toml");
-  for (const char* d : {"pd1_mu0.3", "pd3_mu0.3", "pd5_mu0.3"})
-    fs::copy(campaign / d, dir / d, fs::copy_options::recursive);
-}
-
-}  // namespace
-
 TEST_CASE("validate refuses a report over the campaign's own files", "[cli][validate]") {
   // validate camp --out camp/datasets.toml replaced the campaign's settings with its report.
   const auto dir = scratch_dir("validate_own_input");

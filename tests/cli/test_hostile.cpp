@@ -849,10 +849,7 @@ TEST_CASE("ValidateShowsNoNumbersForAPredictionThatFailed", "[cli][hostile]") {
   // A garbled walls.csv fails the least-squares-dem prediction; its row read "0.0000 0.0%", a
   // perfect match to the eye, beside the status failed/failed.
   const auto dir = scratch_dir("hostile_validate");
-  const fs::path campaign = source_path("validation/campaign");
-  fs::copy_file(campaign / "datasets.toml", dir / "datasets.toml");
-  for (const char* d : {"pd1_mu0.3", "pd3_mu0.3", "pd5_mu0.3"})
-    fs::copy(campaign / d, dir / d, fs::copy_options::recursive);
+  copy_campaign(dir);
   write(dir / "pd3_mu0.3" / "walls.csv", "\x01garbage\n");
   const CliRun r = run_cli("validate " + dir.string());
   INFO(r.out << r.err);
@@ -964,16 +961,14 @@ TEST_CASE("ACampaignWithALinkLoopOrAnEscapeInADatasetNameIsHandled", "[cli][host
   // A symbolic-link loop among the datasets was an uncaught filesystem_error (exit 1, 'error:
   // filesystem error'); a dataset directory named with an escape sequence reached the terminal.
   const auto dir = scratch_dir("hostile_campaign");
-  const fs::path campaign = source_path("validation/campaign");
-  fs::copy_file(campaign / "datasets.toml", dir / "datasets.toml");
-  for (const char* d : {"pd1_mu0.3", "pd3_mu0.3", "pd5_mu0.3"})
-    fs::copy(campaign / d, dir / d, fs::copy_options::recursive);
+  copy_campaign(dir);
   fs::create_symlink("loop", dir / "loop");
   const CliRun r = run_cli("validate " + dir.string());
   INFO(r.err);
   CHECK((r.status == 0 || r.status == 1));  // judged as without the link
   CHECK(r.err.find("filesystem") == std::string::npos);
   CHECK_THAT(r.out, Catch::Contains("pd3_mu0.3"));
-  fs::copy(campaign / "pd1_mu0", dir / "x\033[2Jy", fs::copy_options::recursive);
+  fs::copy(fs::path(source_path("validation/campaign")) / "pd1_mu0", dir / "x\033[2Jy",
+           fs::copy_options::recursive);
   expect_bad_input("validate " + dir.string(), "x\\x1b[2Jy");
 }
