@@ -65,7 +65,19 @@ std::string num(double v) {
 }
 
 // The schedule of the case: a whole number of steps per turn, the phases' lengths, the sampling.
+// The counts are checked before they are cast (the CLI's own check is not the only caller's): at
+// most kMaxDemStepsPerTurn steps a turn, kMaxDemStepsPerContact a contact time and turns in
+// [0, 1000] keep every count below 1e14, far inside a long long.
 Schedule make_schedule(const CaseSpec& c, const ContactParameters& k, double omega) {
+  check_dem_step_counts(c, k.time_step_s, k.contact_time_s);
+  const auto turns = [&](const char* key, double v, bool zero_ok) {
+    if (!(v <= 1000 && (zero_ok ? v >= 0 : v > 0)))
+      throw InputError(
+          c.source, key, num(v),
+          std::string("must be a number of turns in ") + (zero_ok ? "[0" : "(0") + ", 1000]");
+  };
+  turns("dem.turns_startup", c.dem.turns_startup, true);
+  turns("dem.turns_average", c.dem.turns_average, false);
   Schedule sch;
   sch.steps_per_turn = static_cast<long long>(std::ceil(2.0 * kPi / (omega * k.time_step_s)));
   const double dt = 2.0 * kPi / (omega * static_cast<double>(sch.steps_per_turn));

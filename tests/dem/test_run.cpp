@@ -219,3 +219,37 @@ TEST_CASE("Turns need not be whole", "[dem][run]") {
   c.dem.turns_average = 0.001;
   CHECK_THROWS_WITH(run_dem(c, RunOptions{}), Catch::Contains("dem.turns_average"));
 }
+
+// A library caller of run_dem() is checked as the CLI is: a time step that makes the step counts
+// overflow a long long (2 pi / (omega dt) steps a turn; dt = 1e-300 s gave -9223372036854775808)
+// and turns out of range are InputErrors naming the key, before anything is built.
+TEST_CASE("run_dem checks the step counts of a case built in code", "[dem][run][hostile]") {
+  RunOptions dry;
+  dry.on_plan = [](const RunPlan&) { return false; };
+  CaseSpec c = small_case();
+  c.dem.time_step_s = 1e-300;
+  CHECK_THROWS_WITH(run_dem(c, dry),
+                    Catch::Contains("dem.time_step") && Catch::Contains("steps a screw turn"));
+  c = small_case();
+  c.dem.time_step_fraction = 1e-200;
+  CHECK_THROWS_WITH(run_dem(c, dry), Catch::Contains("dem.time_step_fraction"));
+  for (double turns : {1e300, -1.0, std::nan(""), HUGE_VAL}) {
+    INFO("turns " << turns);
+    c = small_case();
+    c.dem.turns_startup = turns;
+    CHECK_THROWS_WITH(run_dem(c, dry), Catch::Contains("dem.turns_startup"));
+    c = small_case();
+    c.dem.turns_average = turns;
+    CHECK_THROWS_WITH(run_dem(c, dry), Catch::Contains("dem.turns_average"));
+  }
+  // The planned counts of a good case are the schedule's (no overflow anywhere).
+  RunPlan seen;
+  RunOptions look;
+  look.on_plan = [&](const RunPlan& p) {
+    seen = p;
+    return false;
+  };
+  run_dem(small_case(), look);
+  CHECK(seen.steps_per_turn > 0);
+  CHECK(seen.total_steps > seen.steps_per_turn);
+}
