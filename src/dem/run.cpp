@@ -98,6 +98,21 @@ Schedule make_schedule(const CaseSpec& c, const ContactParameters& k, double ome
   return sch;
 }
 
+// A geometry too large for its pitch volume to be a number (pi r_b^2 p overflows: a barrel of
+// 1e308 m gave "-nan particles") is bad input naming the larger of barrel diameter and pitch; a
+// finite volume with too many particles is refused by the fill, naming dem.particle_diameter.
+void check_fill_size(const CaseSpec& c) {
+  const Geometry& g = c.geometry;
+  const bool barrel = g.barrel_radius_m * 2 >= g.pitch_m;
+  const double volume = kPi * g.barrel_radius_m * g.barrel_radius_m * g.pitch_m;
+  if (!std::isfinite(volume))
+    throw InputError(c.source, barrel ? "geometry.barrel_diameter" : "geometry.pitch",
+                     num(barrel ? 2 * g.barrel_radius_m : g.pitch_m),
+                     "gives an infinite pitch volume pi r_b^2 p (m^3): the DEM fills one pitch "
+                     "with at most " +
+                         std::to_string(kMaxParticles) + " particles");
+}
+
 MeasureOptions measure_options(const CaseSpec& c, const Schedule& sch, double omega) {
   MeasureOptions mo;
   mo.radial_bins = c.dem.radial_bins;
@@ -375,6 +390,7 @@ DemResult run_dem(const CaseSpec& c, const RunOptions& opt) {
   if (g.pitch_m < g.flight_thickness_m + 3.0 * c.dem.particle_diameter_m)
     throw InputError(c.source, "geometry.pitch", std::to_string(g.pitch_m),
                      "must exceed the flight thickness plus 3 particle diameters for the DEM");
+  check_fill_size(c);
   FillPlan plan = plan_fill(c, w);
   Measurement meas(g, measure_options(c, sch, omega));
 

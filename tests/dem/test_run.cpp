@@ -253,3 +253,23 @@ TEST_CASE("run_dem checks the step counts of a case built in code", "[dem][run][
   CHECK(seen.steps_per_turn > 0);
   CHECK(seen.total_steps > seen.steps_per_turn);
 }
+
+// Huge finite sizes: the particle count of the fill is not a number (inf / inf) and the message
+// said "-nan particles"; now the key and the rule are named.
+TEST_CASE("A huge finite geometry or gravity is refused naming its key", "[dem][run][hostile]") {
+  for (const char* key : {"geometry.barrel_diameter", "geometry.pitch"}) {
+    CaseSpec c = small_case();
+    if (std::string(key) == "geometry.barrel_diameter")
+      c.geometry.barrel_radius_m = 5e307;
+    else
+      c.geometry.barrel_radius_m = 1e3, c.geometry.pitch_m = 1e308;
+    INFO(key);
+    try {
+      run_dem(c, RunOptions{});
+      FAIL("no InputError");
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find("nan") == std::string::npos);
+      CHECK(std::string(e.what()).find(key) != std::string::npos);
+    }
+  }
+}
