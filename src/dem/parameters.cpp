@@ -50,6 +50,10 @@ ContactParameters contact_parameters(const CaseSpec& c) {
   if (!(rho > 0)) fail("material.particle_density", rho, "must be > 0 for the DEM");
   p.reference_mass_kg = rho * kPi * dp * dp * dp / 6.0;
   const double m = p.reference_mass_kg;
+  if (!(m > 0 && std::isfinite(m)))
+    fail("dem.particle_diameter", dp,
+         "gives a particle mass rho_p pi d_p^3 / 6 = " + num(m) +
+             " kg (with material.particle_density): must give a finite mass > 0");
   const double m_eff = 0.5 * m;
   if (d.normal_stiffness_n_m) {
     p.normal_stiffness_n_m = *d.normal_stiffness_n_m;
@@ -59,11 +63,28 @@ ContactParameters contact_parameters(const CaseSpec& c) {
     if (!(d.gravity_m_s2 > 0))
       fail("dem.gravity_acceleration", d.gravity_m_s2,
            "must be > 0 when the stiffness is given as normal_stiffness_mg_over_d");
+    // k_n = K m g / d_p: the factor that makes it infinite is named (g = 1e308 was blamed on the
+    // damping it made infinite in turn).
+    if (!std::isfinite(p.normal_stiffness_n_m) || !(p.normal_stiffness_n_m > 0)) {
+      if (std::isfinite(k_scaled * m / dp) && k_scaled * m / dp > 0)
+        fail("dem.gravity_acceleration", d.gravity_m_s2,
+             "gives the normal stiffness k_n = K m g / d_p = " + num(p.normal_stiffness_n_m) +
+                 " N/m (K = dem.normal_stiffness_mg_over_d): must give a finite k_n > 0");
+      fail("dem.normal_stiffness_mg_over_d", k_scaled,
+           "gives the normal stiffness k_n = K m g / d_p = " + num(p.normal_stiffness_n_m) +
+               " N/m: must give a finite k_n > 0");
+    }
   }
-  if (!(p.normal_stiffness_n_m > 0))
-    fail("dem.normal_stiffness", p.normal_stiffness_n_m, "must be > 0");
+  if (!(p.normal_stiffness_n_m > 0) || !std::isfinite(p.normal_stiffness_n_m))
+    fail("dem.normal_stiffness", p.normal_stiffness_n_m, "must be a finite number > 0 (N/m)");
   p.tangential_stiffness_n_m = d.tangential_stiffness_ratio * p.normal_stiffness_n_m;
   const double w0 = std::sqrt(p.normal_stiffness_n_m / m_eff);  // undamped angular frequency
+  if (!std::isfinite(w0))
+    fail(d.normal_stiffness_n_m ? "dem.normal_stiffness" : "dem.normal_stiffness_mg_over_d",
+         d.normal_stiffness_n_m ? p.normal_stiffness_n_m
+                                : d.normal_stiffness_mg_over_d.value_or(1e6),
+         "gives an infinite contact frequency sqrt(k_n / m_eff) for the particle mass " + num(m) +
+             " kg: must give a finite one");
   if (d.normal_damping_n_s_m) {
     p.normal_damping_n_s_m = *d.normal_damping_n_s_m;
   } else {

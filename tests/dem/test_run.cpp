@@ -272,4 +272,13 @@ TEST_CASE("A huge finite geometry or gravity is refused naming its key", "[dem][
       CHECK(std::string(e.what()).find(key) != std::string::npos);
     }
   }
+  for (bool on : {true, false}) {
+    CaseSpec c = small_case();
+    c.dem.gravity = on;
+    c.dem.gravity_m_s2 = 1e308;  // k_n = K m g / d_p overflows to inf
+    INFO("gravity " << on);
+    CHECK_THROWS_WITH(contact_parameters(c), Catch::Contains("dem.gravity_acceleration") &&
+                                                 !Catch::Contains("normal_damping"));
+    CHECK_THROWS_WITH(run_dem(c, RunOptions{}), Catch::Contains("dem.gravity_acceleration"));
+  }
 }
