@@ -22,7 +22,8 @@
 //   usage: bench_dem [timed_steps (0: ~6e6 / N, at least 100) [skin / d_p (0.25) [sizes (3: 3k,
 //   30k, 200k; 4 adds 1M) [first size (0) [thread counts timed (12: 1 then 2; 1: one only; 12t2:
 //   1, 2 forced on the team, 2 adaptive; a: alternating, see above) [p/D (0: each case's own; e.g.
-//   3.5 in the 16 d_p barrel gives about 10k particles)]]]]]]
+//   3.5 in the 16 d_p barrel gives about 10k particles) [omega in rad/s (0: the case's own, 20;
+//   100 with p/D 1 is validation/liggghts/bench.py's case, 2799 particles)]]]]]]]
 
 #include <sys/resource.h>
 
@@ -52,11 +53,13 @@ struct Config {
 };
 
 // The frictionless-screw validation case (k_n = 1e4 m g / d_p) at another size and pitch.
-CaseSpec bench_case(const Config& g) {
-  return load_case(SCREWFLOW_SOURCE_DIR "/validation/dem_frictionless/case.toml",
-                   {"geometry.barrel_diameter=" + std::to_string(1e-3 * g.barrel_d),
-                    "geometry.shaft_diameter=" + std::to_string(1e-3 * g.shaft_d),
-                    "geometry.pitch_ratio=" + std::to_string(g.pitch_ratio)});
+// omega_rad_s > 0 sets the screw speed (the case's own, 20 rad/s, otherwise).
+CaseSpec bench_case(const Config& g, double omega_rad_s) {
+  std::vector<std::string> set = {"geometry.barrel_diameter=" + std::to_string(1e-3 * g.barrel_d),
+                                  "geometry.shaft_diameter=" + std::to_string(1e-3 * g.shaft_d),
+                                  "geometry.pitch_ratio=" + std::to_string(g.pitch_ratio)};
+  if (omega_rad_s > 0) set.push_back("operation.speed_rad_s=" + std::to_string(omega_rad_s));
+  return load_case(SCREWFLOW_SOURCE_DIR "/validation/dem_frictionless/case.toml", set);
 }
 
 double cpu_seconds() {
@@ -79,7 +82,7 @@ int main(int argc, char** argv) {
         "usage: bench_dem [timed_steps (0: ~6e6 / N, at least 100) [skin / d_p (0.25) [sizes (3: "
         "3k, 30k, 200k; 4 adds 1M) [first size (0) [thread counts timed (12: 1 then 2; 1: one "
         "only; 12t2: 1, 2 forced on the team, 2 adaptive; a: alternating) [p/D (0: each case's "
-        "own)]]]]]]\n"
+        "own) [omega rad/s (0: the case's 20)]]]]]]]\n"
         "Prints per case and thread count the particle-steps/s and the state hash (FNV-1a of "
         "every position, velocity and angular velocity: equal hashes, bit-identical states).\n");
     return 0;
@@ -90,6 +93,7 @@ int main(int argc, char** argv) {
   const int first = argc > 4 ? std::atoi(argv[4]) : 0;
   const std::string thread_list = argc > 5 ? argv[5] : "12";
   const double pitch_ratio = argc > 6 ? std::atof(argv[6]) : 0;
+  const double omega_arg = argc > 7 ? std::atof(argv[7]) : 0;
   Config configs[4] = {{"D16 p/D 1.07", 16, 5.5, 1.07},
                        {"D16 p/D 10.7", 16, 5.5, 10.7},
                        {"D38 p/D 5.2", 38, 13, 5.2},
@@ -105,7 +109,7 @@ int main(int argc, char** argv) {
       g.label = label;
       g.pitch_ratio = pitch_ratio;
     }
-    const CaseSpec c = bench_case(g);
+    const CaseSpec c = bench_case(g, omega_arg);
     const ContactParameters k = contact_parameters(c);
     const WallGeometry w = wall_geometry(c.geometry);
     FillPlan plan = plan_fill(c, w);

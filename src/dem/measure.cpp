@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -65,13 +67,7 @@ enum MapField : int {
 // The local cylindrical basis at a point (x, y): e_r = (c, s, 0), e_theta = (-s, c, 0), e_z.
 struct CylBasis {
   double c = 1, s = 0;
-  explicit CylBasis(const double x[3]) {
-    const double r = std::hypot(x[0], x[1]);
-    if (r > 0) {
-      c = x[0] / r;
-      s = x[1] / r;
-    }
-  }
+  CylBasis(double cos_theta, double sin_theta) : c(cos_theta), s(sin_theta) {}
   double radial(const double a[3]) const { return a[0] * c + a[1] * s; }
   double azimuthal(const double a[3]) const { return -a[0] * s + a[1] * c; }
 };
@@ -205,10 +201,56 @@ int Measurement::wall_bin(Surface s, double coordinate) const {
   return wall_offset_[k] + std::clamp(static_cast<int>(std::floor(u * n)), 0, n - 1);
 }
 
+Measurement::Centre Measurement::centre_of(const double x[3]) const {
+  Centre q;
+  q.r = std::hypot(x[0], x[1]);
+  q.c = q.r > 0 ? x[0] / q.r : 1.0;
+  q.s = q.r > 0 ? x[1] / q.r : 0.0;
+  q.field = static_cast<std::size_t>(theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(q.r)) *
+            kFieldCount;
+  q.map = map_bin(q.r, x[0], x[1], x[2]);
+  return q;
+}
+
+const Measurement::Centre& Measurement::centre(const double x[3]) {
+  // At most half the slots set, so that a probe ends soon; a full memo starts again, larger (it
+  // only saves work: a centre met again is then worked out again, to the same values).
+  if (2 * (memo_used_ + 1) > memo_.size()) {
+    std::vector<MemoSlot>(std::max<std::size_t>(1024, 2 * memo_.size()), MemoSlot{}).swap(memo_);
+    memo_used_ = 0;
+  }
+  std::uint64_t b[3];
+  std::memcpy(b, x, sizeof b);
+  std::uint64_t h =
+      b[0] * 0x9E3779B97F4A7C15ull ^ b[1] * 0xC2B2AE3D27D4EB4Full ^ b[2] * 0x165667B19E3779F9ull;
+  h ^= h >> 29;
+  const std::size_t mask = memo_.size() - 1;
+  for (std::size_t k = h & mask;; k = (k + 1) & mask) {
+    MemoSlot& m = memo_[k];
+    if (m.stamp != memo_stamp_) {
+      m.x[0] = x[0];
+      m.x[1] = x[1];
+      m.x[2] = x[2];
+      m.v = centre_of(x);
+      m.stamp = memo_stamp_;
+      ++memo_used_;
+      return m.v;
+    }
+    if (std::memcmp(m.x, x, sizeof m.x) == 0) return m.v;
+  }
+}
+
 void Measurement::begin_sample(double screw_angle_rad, int block) {
   if (in_sample_) throw std::logic_error("Measurement::begin_sample: previous sample not ended");
   if (block < 0 || block >= o_.blocks)
     throw std::invalid_argument("Measurement::begin_sample: block out of range");
+  // A new stamp empties the memo (the map bins follow the screw angle); slots are set with stamps
+  // from 1 on (0: never set), all reset when the count wraps.
+  if (++memo_stamp_ == 0) {
+    for (MemoSlot& m : memo_) m.stamp = 0;
+    memo_stamp_ = 1;
+  }
+  memo_used_ = 0;
   screw_angle_ = screw_angle_rad;
   current_block_ = block;
   in_sample_ = true;
@@ -218,14 +260,13 @@ void Measurement::begin_sample(double screw_angle_rad, int block) {
 void Measurement::add_particle(const double x[3], const double v[3], double radius_m,
                                double mass_kg, double virial_trace, double virial_theta_theta,
                                const double* virial) {
-  const double r = std::hypot(x[0], x[1]);
-  const double cr = r > 0 ? x[0] / r : 1.0, sr = r > 0 ? x[1] / r : 0.0;
+  const Centre ctr = centre(x);
+  const double r = ctr.r;
+  const double cr = ctr.c, sr = ctr.s;
   const double vr = v[0] * cr + v[1] * sr;
   const double vt = -v[0] * sr + v[1] * cr;
   const double vol = 4.0 / 3.0 * kPi * radius_m * radius_m * radius_m;
-  double* f =
-      &field_[static_cast<std::size_t>(theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(r)) *
-              kFieldCount];
+  double* f = &field_[ctr.field];
   f[kCount] += 1;
   f[kVolume] += vol;
   f[kMass] += mass_kg;
@@ -237,7 +278,7 @@ void Measurement::add_particle(const double x[3], const double v[3], double radi
   f[kMvz2] += mass_kg * v[2] * v[2];
   f[kVirTrace] += virial_trace;
   f[kVirTT] += virial_theta_theta;
-  double* q = map_cell(map_bin(r, x[0], x[1], x[2]));
+  double* q = map_cell(ctr.map);
   q[kMapVolume] += vol;
   q[kMapMass] += mass_kg;
   q[kMapMvr] += mass_kg * vr;
@@ -273,17 +314,16 @@ void Measurement::add_pair_contact(const double xi[3], const double xj[3], const
   d[2] -= p * std::round(d[2] / p);
   const double trace = d[0] * f_on_i[0] + d[1] * f_on_i[1] + d[2] * f_on_i[2];
   for (const double* x : {xi, xj}) {
-    const double r = std::hypot(x[0], x[1]);
-    const double et[2] = {r > 0 ? -x[1] / r : 0.0, r > 0 ? x[0] / r : 1.0};
+    // e_theta = (-s, c) ((0, 1) on the axis).
+    const Centre ctr = centre(x);
+    const double et[2] = {ctr.r > 0 ? -ctr.s : 0.0, ctr.c};
     const double tt = (d[0] * et[0] + d[1] * et[1]) * (f_on_i[0] * et[0] + f_on_i[1] * et[1]);
-    double* f =
-        &field_[static_cast<std::size_t>(theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(r)) *
-                kFieldCount];
+    double* f = &field_[ctr.field];
     f[kVirTrace] += 0.5 * trace;
     f[kVirTT] += 0.5 * tt;
-    double* q = map_cell(map_bin(r, x[0], x[1], x[2]));
+    double* q = map_cell(ctr.map);
     q[kMapVir] += 0.5 * trace;
-    add_virial(q, CylBasis(x), d, f_on_i, 0.5);
+    add_virial(q, CylBasis(ctr.c, ctr.s), d, f_on_i, 0.5);
   }
 }
 
@@ -306,18 +346,16 @@ void Measurement::add_wall_contact(Surface s, const double x[3], const double xc
   }
   // Particle bin: the contact virial (x - xc).f = len * fn.
   {
-    const double r = std::hypot(x[0], x[1]);
-    const double et[2] = {r > 0 ? -x[1] / r : 0.0, r > 0 ? x[0] / r : 1.0};
+    const Centre ctr = centre(x);
+    const double et[2] = {ctr.r > 0 ? -ctr.s : 0.0, ctr.c};
     const double tt = len * (n[0] * et[0] + n[1] * et[1]) * (f[0] * et[0] + f[1] * et[1]);
-    double* fb =
-        &field_[static_cast<std::size_t>(theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(r)) *
-                kFieldCount];
+    double* fb = &field_[ctr.field];
     fb[kVirTrace] += len * fn;
     fb[kVirTT] += tt;
-    double* q = map_cell(map_bin(r, x[0], x[1], x[2]));
+    double* q = map_cell(ctr.map);
     q[kMapVir] += len * fn;
     const double l[3] = {len * n[0], len * n[1], len * n[2]};  // x - xc
-    add_virial(q, CylBasis(x), l, f, 1.0);
+    add_virial(q, CylBasis(ctr.c, ctr.s), l, f, 1.0);
   }
   double coordinate;
   if (s == Surface::barrel || s == Surface::shaft) {

@@ -18,10 +18,14 @@
 // Use: construct, then for every sample call begin_sample(), add_particle() for every particle,
 // add_pair_contact() for every particle-particle contact, add_wall_contact() for every
 // particle-wall contact, end_sample(); finally result(). Samples must be spread evenly over a whole
-// number of screw turns (the Appendix averages over whole turns). Nothing here allocates after
-// construction.
+// number of screw turns (the Appendix averages over whole turns). Within a sample, what a centre's
+// bins and local basis are (a function of its coordinates and the sample's screw angle alone) is
+// worked out once and remembered by the centre's bits, so that the contacts of an added particle
+// reuse it: the same values, the same results to the bit. Nothing here allocates after
+// construction but that memo, which grows while a sample holds more centres than any before.
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -265,6 +269,26 @@ class Measurement {
   std::vector<double> block_;       // per block: sample count, sum of V_a, of sum m v_z
   std::vector<double> map_;         // per block and (r, zeta) bin: see measure.cpp
   int map_bin(double r, double x, double y, double z) const;
+  // What the accumulators need of a centre x: r = |(x, y)|, the local basis e_r = (c, s, 0) ((1,
+  // 0) on the axis), its (r, theta) bin's first accumulator (field_) and its (r, zeta) bin at this
+  // sample's screw angle.
+  struct Centre {
+    double r, c, s;
+    std::size_t field;
+    int map;
+  };
+  Centre centre_of(const double x[3]) const;
+  // centre_of(x), from the memo when this sample already met x (by its bits), else computed and
+  // remembered. A memo slot holds its centre's bits and the sample it was set in (stamp).
+  const Centre& centre(const double x[3]);
+  struct MemoSlot {
+    double x[3];
+    Centre v;
+    unsigned stamp;
+  };
+  std::vector<MemoSlot> memo_;  // open addressing, a power of two in size (or empty)
+  unsigned memo_stamp_ = 1;     // this sample's stamp (never 0, the stamp of a slot never set)
+  std::size_t memo_used_ = 0;   // slots set in this sample
   void map_result(MeasuredFields& out) const;
   double* map_cell(int bin) {
     return &map_[(static_cast<std::size_t>(current_block_) * map_bins_ + bin) * kMapFieldCount];
