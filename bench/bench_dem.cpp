@@ -229,7 +229,8 @@ int main(int argc, char** argv) {
             1e9 * ts.wait[1] / work, 1e9 * ts.work[2] / work, 1e9 * ts.wait[2] / work,
             1e9 * ts.work[3] / work, 1e9 * ts.wait[3] / work);
         if (q == 0) std::printf("  serial %.2f", 1e9 * ts.serial / work);
-        std::printf("\n");
+        std::printf("  slots %d entries %d\n", t.part_begin(q + 1) - t.part_begin(q),
+                    t.part_entries(q));
       }
       std::fflush(stdout);
     }

@@ -151,6 +151,7 @@ Measurement::Measurement(const Geometry& g, const MeasureOptions& o) : g_(g), o_
   if (!(g.flight_thickness_m >= 0 && g.flight_thickness_m < g.pitch_m))
     throw std::invalid_argument("Measurement: needs 0 <= flight thickness < pitch");
   static_assert(kMapCount == Measurement::kMapFieldCount, "map layout");
+  memo_.assign(std::size_t{1} << kMemoBits, MemoSlot{});
   map_bins_ = o.radial_bins * o.channel_bins;
   map_.assign(static_cast<std::size_t>(o.blocks) * map_bins_ * kMapCount, 0.0);
   field_.assign(static_cast<std::size_t>(o.radial_bins) * o.azimuthal_bins * kFieldCount, 0.0);
@@ -206,38 +207,24 @@ Measurement::Centre Measurement::centre_of(const double x[3]) const {
   q.r = std::hypot(x[0], x[1]);
   q.c = q.r > 0 ? x[0] / q.r : 1.0;
   q.s = q.r > 0 ? x[1] / q.r : 0.0;
-  q.field = static_cast<std::size_t>(theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(q.r)) *
-            kFieldCount;
+  q.field = (theta_bin(x[0], x[1]) * o_.radial_bins + radial_bin(q.r)) * kFieldCount;
   q.map = map_bin(q.r, x[0], x[1], x[2]);
   return q;
 }
 
-const Measurement::Centre& Measurement::centre(const double x[3]) {
-  // At most half the slots set, so that a probe ends soon; a full memo starts again, larger (it
-  // only saves work: a centre met again is then worked out again, to the same values).
-  if (2 * (memo_used_ + 1) > memo_.size()) {
-    std::vector<MemoSlot>(std::max<std::size_t>(1024, 2 * memo_.size()), MemoSlot{}).swap(memo_);
-    memo_used_ = 0;
-  }
+Measurement::Centre Measurement::centre(const double x[3]) {
   std::uint64_t b[3];
   std::memcpy(b, x, sizeof b);
-  std::uint64_t h =
+  const std::uint64_t h =
       b[0] * 0x9E3779B97F4A7C15ull ^ b[1] * 0xC2B2AE3D27D4EB4Full ^ b[2] * 0x165667B19E3779F9ull;
-  h ^= h >> 29;
-  const std::size_t mask = memo_.size() - 1;
-  for (std::size_t k = h & mask;; k = (k + 1) & mask) {
-    MemoSlot& m = memo_[k];
-    if (m.stamp != memo_stamp_) {
-      m.x[0] = x[0];
-      m.x[1] = x[1];
-      m.x[2] = x[2];
-      m.v = centre_of(x);
-      m.stamp = memo_stamp_;
-      ++memo_used_;
-      return m.v;
-    }
-    if (std::memcmp(m.x, x, sizeof m.x) == 0) return m.v;
-  }
+  MemoSlot& m = memo_[static_cast<std::size_t>(h >> (64 - kMemoBits))];
+  if (m.stamp == memo_stamp_ && std::memcmp(m.x, x, sizeof m.x) == 0) return m.v;
+  m.x[0] = x[0];
+  m.x[1] = x[1];
+  m.x[2] = x[2];
+  m.v = centre_of(x);
+  m.stamp = memo_stamp_;
+  return m.v;
 }
 
 void Measurement::begin_sample(double screw_angle_rad, int block) {
@@ -250,7 +237,6 @@ void Measurement::begin_sample(double screw_angle_rad, int block) {
     for (MemoSlot& m : memo_) m.stamp = 0;
     memo_stamp_ = 1;
   }
-  memo_used_ = 0;
   screw_angle_ = screw_angle_rad;
   current_block_ = block;
   in_sample_ = true;

@@ -180,6 +180,10 @@ class System {
   void reset_phase_seconds();
   // Thread t's account (t < threads()) since the last reset_phase_seconds().
   const ThreadSeconds& thread_seconds(int t) const { return thread_sec_[t]; }
+  // Part t's slots [part_begin(t), part_begin(t + 1)) (t <= threads(); the split of the last list
+  // build) and their list entries.
+  int part_begin(int t) const { return range_[static_cast<std::size_t>(t)]; }
+  int part_entries(int t) const { return start_[part_begin(t + 1)] - start_[part_begin(t)]; }
   // Changes the thread count (results are then those of the new count). Allocates.
   void set_threads(int threads);
   int threads() const { return threads_; }

@@ -92,9 +92,8 @@ MeasureOptions options() {
 TEST_CASE("Contacts give the same bits whether their centres were added as particles first or not",
           "[dem][measure]") {
   const Geometry g = testing::small_screw_geometry();
-  // 1500 centres: the memo (1024 slots at first, at most half of them set) grows twice within the
-  // first sample.
-  const Scene s = make_scene(g, 1500);
+  // 20 000 centres, more than the memo's slots: centres are also put out of it by others.
+  const Scene s = make_scene(g, 20000);
   Measurement first(g, options()), last(g, options());
   for (int sample = 0; sample < 3; ++sample) {
     const double angle = 0.7 * sample;

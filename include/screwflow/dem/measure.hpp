@@ -20,12 +20,11 @@
 // particle-wall contact, end_sample(); finally result(). Samples must be spread evenly over a whole
 // number of screw turns (the Appendix averages over whole turns). Within a sample, what a centre's
 // bins and local basis are (a function of its coordinates and the sample's screw angle alone) is
-// worked out once and remembered by the centre's bits, so that the contacts of an added particle
-// reuse it: the same values, the same results to the bit. Nothing here allocates after
-// construction but that memo, which grows while a sample holds more centres than any before.
+// kept in a memo of the centres met last (a fixed table, by the centre's bits), so that the
+// contacts of a particle mostly reuse it: the same values, the same results to the bit. Nothing
+// here allocates after construction.
 
 #include <array>
-#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -274,21 +273,20 @@ class Measurement {
   // sample's screw angle.
   struct Centre {
     double r, c, s;
-    std::size_t field;
-    int map;
+    int field, map;
   };
   Centre centre_of(const double x[3]) const;
-  // centre_of(x), from the memo when this sample already met x (by its bits), else computed and
-  // remembered. A memo slot holds its centre's bits and the sample it was set in (stamp).
-  const Centre& centre(const double x[3]);
+  // centre_of(x), from the memo when it holds x (by its bits) from this sample, else computed
+  // and put in x's slot. A slot holds its centre's bits and the sample it was set in (stamp).
+  Centre centre(const double x[3]);
   struct MemoSlot {
     double x[3];
     Centre v;
     unsigned stamp;
   };
-  std::vector<MemoSlot> memo_;  // open addressing, a power of two in size (or empty)
-  unsigned memo_stamp_ = 1;     // this sample's stamp (never 0, the stamp of a slot never set)
-  std::size_t memo_used_ = 0;   // slots set in this sample
+  static constexpr int kMemoBits = 13;  // 8192 slots of 64 bytes
+  std::vector<MemoSlot> memo_;
+  unsigned memo_stamp_ = 1;  // this sample's stamp (never 0, the stamp of a slot never set)
   void map_result(MeasuredFields& out) const;
   double* map_cell(int bin) {
     return &map_[(static_cast<std::size_t>(current_block_) * map_bins_ + bin) * kMapFieldCount];
