@@ -14,7 +14,8 @@
 // With more than one thread a step runs on the team or on one thread as timing says (TeamMode::
 // adaptive, the default); "solo %" is the share of the chooser's decisions (one after each
 // probe) that chose one thread. A thread
-// count followed by t forces the team (TeamMode::team), for comparison on a loaded machine.
+// count followed by t forces the team (TeamMode::team), for comparison on a loaded machine; by b,
+// the team with a barrier after the pairs (System::set_close_overlap(false): the same results).
 // The thread list "a" alternates instead, for a comparison under a load that changes from second
 // to second: 2 threads run as one thread (TeamMode::solo: both parts on the calling thread, the
 // work of one thread), on the team and adaptive in turn, 10 rounds of timed / 10 steps each way;
@@ -183,11 +184,13 @@ int main(int argc, char** argv) {
     for (std::size_t at = 0; at < thread_list.size(); ++at) {
       const int threads = thread_list[at] - '0';
       if (threads < 1 || threads > 9) continue;
-      const bool forced = at + 1 < thread_list.size() && thread_list[at + 1] == 't';
+      const char mark = at + 1 < thread_list.size() ? thread_list[at + 1] : ' ';
+      const bool forced = mark == 't' || mark == 'b';
       // No copy (it would double the memory): each run continues from the one before.
       System& t = s;
       t.set_threads(threads);
       t.set_team_mode(forced ? TeamMode::team : TeamMode::adaptive);
+      t.set_close_overlap(mark != 'b');
       const long long r0 = t.rebuilds();
       t.reset_phase_seconds();
       const auto t0 = std::chrono::steady_clock::now();
@@ -203,7 +206,7 @@ int main(int argc, char** argv) {
       const std::string solo = threads == 1 || forced || ch.decisions() == 0
                                    ? "-"
                                    : std::to_string(100 * ch.solo_decisions() / ch.decisions());
-      const std::string thr = std::to_string(threads) + (forced ? "t" : "");
+      const std::string thr = std::to_string(threads) + (forced ? std::string(1, mark) : "");
       std::printf(
           "%-13s %-9d %-3s %-11.4g %-11.4g %-11.4g %-6.3g %-9.3g %-8lld %-10.0f %-8.1f %-7s "
           "%016llx\n",

@@ -414,10 +414,13 @@ void System::add_thread_buffers(int tid, int T) {
 
 // The closing phase for this thread's slots: the thread buffers summed into the force array, then
 // per slot gravity, the walls (unless its margin excludes every wall contact; new margins where
-// tested) and (kick) the second half kick.
-void System::finish_forces(int tid, int T, bool kick, bool record) {
+// tested) and (kick) the second half kick. Each slot's operations are its own, so the slots may
+// be closed in any order: which = outer closes only the slots no earlier part's list holds
+// (cross_, two parts: nothing of theirs is written by another thread's pairs), which = cross
+// the thread buffers and then the others.
+void System::finish_forces(int tid, int T, bool kick, bool record, CloseSlots which) {
   const int i0 = range_[tid], i1 = range_[tid + 1];
-  add_thread_buffers(tid, T);
+  if (which != CloseSlots::outer) add_thread_buffers(tid, T);
   const double half = 0.5 * cfg_.dt_s;
   const WallPhase phase{cfg_, rotating_ ? cfg_.omega_rad_s : 0.0, screw_angle_rad()};
   WallTally tally;
@@ -427,7 +430,10 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
   if (pb.wall_first != i0 || pb.wall.size() != static_cast<std::size_t>(i1 - i0))
     move_wall_margins(pb, i0, i1);
   const MarginTest margins = margin_test(cfg_, rotation_steps_);
+  const unsigned char* cross = which == CloseSlots::all ? nullptr : cross_.data();
+  const unsigned char pick = which == CloseSlots::cross ? 1 : 0;
   for (int i = i0; i < i1; ++i) {
+    if (cross && cross[i] != pick) continue;
     const std::size_t i3 = 3 * static_cast<std::size_t>(i);
     double* F = &force_[2 * i3];
     add_gravity(F, mass_[i], gravity_);
@@ -450,7 +456,10 @@ void System::finish_forces(int tid, int T, bool kick, bool record) {
     if (kick) half_kick(&vel_[i3], &omg_[i3], F, inv_mass(i), inv_inertia(i), half);
   }
   thread_max_[tid] = std::max(thread_max_[tid], tally.max_ratio);
-  thread_escaped_[tid] = tally.escaped;
+  if (which == CloseSlots::cross)
+    thread_escaped_[tid] += tally.escaped;
+  else
+    thread_escaped_[tid] = tally.escaped;
 }
 
 }  // namespace screwflow::dem

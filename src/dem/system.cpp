@@ -111,6 +111,15 @@ class System::Team {
     barrier();
   }
 
+  // A signal from one thread to the others: post() advances the count, wait_posted(old) holds
+  // until it has moved from old (read before the poster could post).
+  unsigned posted() const { return posted_.load(std::memory_order_acquire); }
+  void post() {
+    posted_.fetch_add(1);
+    wake();
+  }
+  void wait_posted(unsigned old) { wait_change(posted_, old); }
+
   void barrier() {
     const unsigned g = gen_.load(std::memory_order_acquire);
     if (arrived_.fetch_add(1, std::memory_order_acq_rel) == n_ - 1) {
@@ -154,7 +163,7 @@ class System::Team {
 
   int n_;
   std::vector<std::thread> workers_;
-  std::atomic<unsigned> job_{0}, gen_{0};
+  std::atomic<unsigned> job_{0}, gen_{0}, posted_{0};
   std::atomic<int> arrived_{0}, sleepers_{0};
   std::atomic<bool> stop_{false};
   void (*fn_)(void*, int) = nullptr;
@@ -235,6 +244,7 @@ void System::alloc_thread_arrays() {
   std::vector<std::vector<unsigned char>>(static_cast<std::size_t>(T)).swap(thread_mark_);
   for (int t = 0; t + 1 < T; ++t) thread_mark_[t].assign(static_cast<std::size_t>(n_), 0);
   std::vector<std::vector<int>>(static_cast<std::size_t>(T)).swap(thread_touched_);
+  std::vector<unsigned char>(T == 2 ? static_cast<std::size_t>(n_) : 0, 0).swap(cross_);
   // New arrays (assign would keep the old ones' capacity).
   std::vector<PartList>(static_cast<std::size_t>(T)).swap(part_list_);
   thread_max_.assign(T, 0.0);
@@ -353,6 +363,14 @@ void System::balance() {
       PageVector<double>().swap(buf);  // zeros either way: the old one freed first
       PageVector<double>(size, 0.0).swap(buf);
     }
+  }
+  // Two parts: the slots of part 1 that part 0's list holds (the only ones part 0's pairs write,
+  // through its buffer, or read).
+  if (T == 2 && cross_.size() == static_cast<std::size_t>(n_)) {
+    const int b = range_[1];
+    std::fill(cross_.begin() + b, cross_.end(), static_cast<unsigned char>(0));
+    for (int k = 0, e = start_[b]; k < e; ++k)
+      if (nbr_[k] >= b) cross_[static_cast<std::size_t>(nbr_[k])] = 1;
   }
 }
 
@@ -664,6 +682,10 @@ void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool reco
     return s;
   };
   Clock::time_point at = tid == 0 ? Clock::now() : Clock::time_point();
+  // Two threads on the team: thread 0 posts the end of its pairs (see below); the count before it,
+  // read before the first barrier (so before thread 0 can post this step).
+  const bool pair_team = !solo && T == 2 && close_overlap_;
+  const unsigned posted0 = pair_team && tid == 1 ? team_.get()->posted() : 0u;
   {
     // A worker's wait since its last closing phase: the closing barrier and the dispatch.
     ThreadSeconds& ts = thread_sec_[tid];
@@ -685,17 +707,38 @@ void System::work(int tid, int T, bool kick_drift, bool force_rebuild, bool reco
   }
   if (rebuild) build_list(tid, T, solo);
   if (tid == 0) phase_.list += since(at);
-  parts(tid, T, solo, 2, [&](int part) { pair_forces(part, record); });
+  // Two threads, no rebuild (cross_ follows the list) and no records (whose order follows the
+  // slots): no barrier after the pairs. Thread 0's closing phase needs only its own pairs (part 1
+  // writes nothing of part 0's), and thread 1 closes the slots part 0's list does not hold while
+  // part 0's pairs may still run, then waits for thread 0's post, adds its buffer and closes the
+  // others. The same operations on every slot as with the barrier: the same results.
+  const bool overlap = pair_team && !rebuild && !record;
+  double post_wait = 0;
+  if (overlap) {
+    const long long p0 = now_ns();
+    pair_forces(tid, record);
+    thread_sec_[tid].work[2] += 1e-9 * static_cast<double>(now_ns() - p0);
+    if (tid == 0) team_.get()->post();
+  } else {
+    parts(tid, T, solo, 2, [&](int part) { pair_forces(part, record); });
+  }
   if (tid == 0) phase_.pairs += since(at);
   // The closing phase: the team's barrier is the dispatch's own (Team::run).
   const long long f0 = now_ns();
   if (solo) {
     for (int q = 0; q < T; ++q) finish_forces(q, T, kick_drift, record);
+  } else if (overlap && tid == 1) {
+    finish_forces(tid, T, kick_drift, record, CloseSlots::outer);
+    const long long w0 = now_ns();
+    team_.get()->wait_posted(posted0);
+    post_wait = 1e-9 * static_cast<double>(now_ns() - w0);
+    thread_sec_[tid].wait[2] += post_wait;
+    finish_forces(tid, T, kick_drift, record, CloseSlots::cross);
   } else {
     finish_forces(tid, T, kick_drift, record);
   }
   thread_finish_ns_[tid] = now_ns();
-  thread_sec_[tid].work[3] += 1e-9 * static_cast<double>(thread_finish_ns_[tid] - f0);
+  thread_sec_[tid].work[3] += 1e-9 * static_cast<double>(thread_finish_ns_[tid] - f0) - post_wait;
   if (tid == 0) {
     phase_.finish += since(at);
     ++phase_.steps;

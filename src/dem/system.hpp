@@ -188,6 +188,10 @@ class System {
   void set_threads(int threads);
   int threads() const { return threads_; }
   void set_team_mode(TeamMode m) { mode_ = m; }
+  // Two threads on the team: whether thread 1 closes the slots part 0's list does not hold while
+  // part 0's pairs run (true, the default) or after a barrier (false, for tests and benchmarks;
+  // the results are the same to the bit either way).
+  void set_close_overlap(bool on) { close_overlap_ = on; }
   TeamMode team_mode() const { return mode_; }
   // The adaptive mode's choices so far (probe cycles, and those that went to one thread).
   const TeamChooser& team_chooser() const { return chooser_; }
@@ -224,7 +228,8 @@ class System {
   template <bool Record, bool Friction>
   void pair_forces_impl(int tid);
   void add_thread_buffers(int tid, int T);
-  void finish_forces(int tid, int T, bool kick, bool record);
+  enum class CloseSlots { all, outer, cross };
+  void finish_forces(int tid, int T, bool kick, bool record, CloseSlots which = CloseSlots::all);
   void sync(int T);
   void ensure_team();
   void alloc_thread_arrays();
@@ -233,6 +238,7 @@ class System {
   int n_ = 0;
   int threads_ = 1;
   TeamMode mode_ = TeamMode::adaptive;
+  bool close_overlap_ = true;
   TeamChooser chooser_;
   double scale_ = 1.0;
   double gravity_[3] = {0, 0, 0};
@@ -305,6 +311,9 @@ class System {
   std::vector<PageVector<double>> thread_buf_;
   std::vector<std::vector<unsigned char>> thread_mark_;
   std::vector<std::vector<int>> thread_touched_;
+  // Two threads: 1 for a slot of part 1 that part 0's list holds (set with the split, balance());
+  // the others' closing phase needs nothing of part 0's pairs, so it does not wait for them.
+  std::vector<unsigned char> cross_;
   PerThread<double> thread_max_, thread_disp_;
   PerThread<long long> thread_escaped_;
   PerThread<ThreadSeconds> thread_sec_;
