@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace screwflow::dem {
@@ -37,7 +38,14 @@ struct WallMargin {
 // The largest float not above v (v itself when representable; infinity stays infinity).
 inline float float_below(double v) {
   float f = static_cast<float>(v);
-  if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  if (static_cast<double>(f) > v) {
+    // std::nextafter(f, -infinity) on the bits (f > v: f is not -infinity or NaN): the next float
+    // down is one unit less in magnitude above zero, one more below, -denorm_min from +-0.
+    std::uint32_t b = 0;
+    std::memcpy(&b, &f, sizeof b);
+    b = f > 0 ? b - 1 : f < 0 ? b + 1 : 0x80000001u;
+    std::memcpy(&f, &b, sizeof f);
+  }
   return f;
 }
 

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "dem/checkpoint.hpp"
@@ -273,5 +274,25 @@ TEST_CASE(
     CHECK(ex.cyl == (off < 1.0));
     CHECK(ex.flight == (off < 2.0));
     CHECK((ex.cyl && ex.flight) == t.excludes_walls(g, x, R));
+  }
+}
+
+TEST_CASE("The largest float not above a double: std::nextafter's answer, on the bits",
+          "[dem][walls]") {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> v = {0.0,   -0.0,   1e-50, -1e-50, 1e-45,   -1e-45, 1.0,
+                           -1.0,  0.1,    -0.1,  3e38,   -3e38,   4e38,   -4e38,
+                           1e-38, -1e-38, inf,   -inf,   1.5e-45, 1e300,  -1e300};
+  // And a spread of magnitudes and signs, most of them not floats.
+  double x = 1.2345678901234567e-40;
+  for (int k = 0; k < 2000; ++k, x *= 1.0731) v.push_back(k % 2 ? x : -x);
+  for (double d : v) {
+    float want = static_cast<float>(d);
+    if (static_cast<double>(want) > d)
+      want = std::nextafter(want, -std::numeric_limits<float>::infinity());
+    const float got = float_below(d);
+    INFO(d);
+    CHECK(std::memcmp(&got, &want, sizeof got) == 0);
+    CHECK(static_cast<double>(got) <= d);
   }
 }
