@@ -178,21 +178,42 @@ void write_dem_files(const std::string& dir, const DemSummary& s, const Measured
 
 DemSummary read_dem_summary(const std::string& dir) {
   const std::string path = dir + "/summary.json";
+  // Bad content is bad input naming the file: a NUL byte ends nlohmann's lexer as the end of input
+  // would, so "{...}\0junk" (a file padded by a crash or a copy) was read as the object alone.
+  const auto bad = [&](const std::string& key, const std::string& value, const std::string& rule) {
+    throw InputError(path, key, value, rule);
+  };
+  const std::string text = read_text(path);
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    bad("", "", "holds a NUL byte at offset " + std::to_string(nul) + ": not a JSON text");
   json j;
   try {
-    j = json::parse(read_text(path));
+    j = json::parse(text);  // strict: anything but white space after the object is refused
   } catch (const json::exception& e) {
-    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+    bad("", "", std::string("not valid JSON: ") + e.what());
   }
+  if (!j.is_object()) bad("", "", "must hold one JSON object");
   auto get = [&](const json& o, const char* key) -> const json& {
     if (!o.is_object() || !o.contains(key))
-      throw std::runtime_error(path + ": key '" + key + "' is missing");
+      bad("", "", std::string("key '") + key + "' is missing");
     return o.at(key);
   };
   auto number = [&](const json& o, const char* key) {
     const json& v = get(o, key);
-    if (!v.is_number()) throw std::runtime_error(path + ": '" + key + "' must be a number");
-    return v.get<double>();
+    if (!v.is_number()) bad(key, one_line(v.dump()).substr(0, 80), "must be a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) bad(key, v.dump(), "must be a finite number");
+    return x;
+  };
+  // A count: a whole number in [lo, hi] (a cast of 1e300 to long long is undefined).
+  auto count = [&](const json& o, const char* key, double lo, double hi) {
+    const double x = number(o, key);
+    if (!(x >= lo && x <= hi && x == std::floor(x)))
+      bad(key, fmt::format("{}", x), fmt::format("must be a whole number in [{}, {}]", lo, hi));
+    return static_cast<long long>(x);
+  };
+  auto optional_count = [&](const char* key, double lo, double hi) -> long long {
+    return j.contains(key) ? count(j, key, lo, hi) : 0;
   };
   DemSummary s;
   try {
@@ -208,9 +229,11 @@ DemSummary read_dem_summary(const std::string& dir) {
     s.particle_friction = j.value("particle_friction", 0.0);
     s.gravity = j.value("gravity", false);
     s.speed_rad_s = number(j, "speed_rad_s");
+    if (j.contains("seed") && !j["seed"].is_number_unsigned())
+      bad("seed", one_line(j["seed"].dump()).substr(0, 80), "must be a whole number >= 0");
     s.seed = j.value("seed", 0ull);
-    s.particles = static_cast<long long>(number(j, "particles"));
-    s.steps = static_cast<long long>(number(j, "steps"));
+    s.particles = count(j, "particles", 0, 1e15);
+    s.steps = count(j, "steps", 0, 1e18);
     s.time_step_s = number(j, "time_step_s");
     s.scaled_axial_velocity = number(j, "scaled_axial_velocity");
     s.scaled_axial_velocity_stderr = number(j, "scaled_axial_velocity_stderr");
@@ -234,12 +257,12 @@ DemSummary read_dem_summary(const std::string& dir) {
     s.mobilised_friction.shaft = number(mf, "shaft");
     s.mobilised_friction.leading = number(mf, "leading");
     s.mobilised_friction.trailing = number(mf, "trailing");
-    s.samples = j.value("samples", 0ll);
+    s.samples = optional_count("samples", 0, 1e18);
     s.particle_steps_per_second = number(j, "particle_steps_per_second");
-    s.threads = static_cast<int>(number(j, "threads"));
+    s.threads = static_cast<int>(count(j, "threads", 0, 1e6));
     s.wall_seconds = j.value("wall_seconds", 0.0);
   } catch (const json::exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
+    bad("", "", std::string("a value of the wrong type: ") + e.what());
   }
   return s;
 }

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "cli/cli_runner.hpp"
+#include "screwflow/case/case_io.hpp"
 #include "screwflow/dem/dem.hpp"
 #include "screwflow/dem/output.hpp"
 
@@ -274,4 +275,47 @@ TEST_CASE("screwflow export-liggghts accepts a fraction of a turn as the DEM doe
   CHECK(std::stoll(m[2]) == std::llround(0.05 * per_turn));
   CHECK(std::stoll(m[3]) == std::llround(0.1 * per_turn));
   std::filesystem::remove_all(dir);
+}
+
+// summary.json is read back by validate and by --replicas --resume: a file padded with NUL bytes
+// (nlohmann's lexer takes a NUL for the end of input) or followed by junk, and counts that do not
+// fit their type, are bad input naming the file and the rule.
+TEST_CASE("read_dem_summary refuses trailing NULs, trailing junk and absurd counts",
+          "[dem][output][hostile]") {
+  TempDir tmp("dem_summary");
+  const std::string dir = tmp.path.string();
+  dem::DemResult r;
+  r.summary.particles = 12;
+  r.summary.threads = 1;
+  dem::write_dem_outputs(r, dir);
+  const std::string path = dir + "/summary.json";
+  const std::string good = slurp(path);
+  REQUIRE(dem::read_dem_summary(dir).particles == 12);
+  const auto refused = [&](const std::string& text, const std::string& rule) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+    INFO(rule);
+    CHECK_THROWS_AS(dem::read_dem_summary(dir), InputError);
+    CHECK_THROWS_WITH(dem::read_dem_summary(dir), Catch::Contains(path) && Catch::Contains(rule));
+  };
+  refused(good + std::string(8, '\0'), "NUL byte");
+  refused(good + "junk", "not valid JSON");
+  refused(good + "{}", "not valid JSON");
+  refused("", "not valid JSON");
+  refused("[1, 2]", "one JSON object");
+  const auto with = [&](const std::string& key, const std::string& value) {
+    const auto at = good.find("\"" + key + "\":");
+    REQUIRE(at != std::string::npos);
+    const auto begin = good.find(':', at) + 1;
+    const auto end = good.find_first_of(",\n}", begin);
+    return good.substr(0, begin) + " " + value + good.substr(end);
+  };
+  refused(with("particles", "1e300"), "whole number");
+  refused(with("particles", "-3"), "whole number");
+  refused(with("threads", "2.5"), "whole number");
+  refused(with("steps", "1e400"), "not valid JSON");  // nlohmann's own overflow
+  refused(with("particles", "\"many\""), "must be a number");
+  refused(with("seed", "-1"), "seed");
+  // Trailing white space is JSON's own and is read.
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << good << "\n  \n";
+  CHECK(dem::read_dem_summary(dir).particles == 12);
 }
