@@ -8,11 +8,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "screwflow/case/case_io.hpp"
@@ -90,9 +92,11 @@ std::vector<Row> read_dump(const std::string& path, long long& step) {
   if (!in) bad_run(path, "(unreadable)", "must be a readable dump");
   std::string line;
   long long n = -1;
+  long long lineno = 0;  // lines read so far (the header's numbers are read within their line)
   step = -1;
   std::vector<std::string> cols;
   while (std::getline(in, line)) {
+    ++lineno;
     if (line.rfind("ITEM: TIMESTEP", 0) == 0) {
       in >> step;
     } else if (line.rfind("ITEM: NUMBER OF ATOMS", 0) == 0) {
@@ -127,29 +131,90 @@ std::vector<Row> read_dump(const std::string& path, long long& step) {
                                 "c_str[4]",
                                 "c_str[5]",
                                 "c_str[6]"};
-  if (n < 0 || step < 0 || cols.size() != std::size(kCols))
+  constexpr std::size_t kNumbers = std::size(kCols);
+  if (n < 0 || step < 0 || cols.size() != kNumbers)
     bad_run(path, "(header)", "must be a particle dump written by an exported in.screwflow");
   for (std::size_t i = 0; i < cols.size(); ++i)
     if (cols[i] != kCols[i]) bad_run(path, cols[i], std::string("column must be ") + kCols[i]);
-  require_count_fits(path, "NUMBER OF ATOMS", n, bytes, 2 * std::size(kCols));
+  require_count_fits(path, "NUMBER OF ATOMS", n, bytes, 2 * kNumbers);
+  const auto bad_line = [&](const std::string& rule) {
+    bad_run(path, "line " + std::to_string(lineno), rule);
+  };
   std::vector<Row> rows(static_cast<std::size_t>(n));
+  std::vector<long long> ids;
+  ids.reserve(rows.size());
+  double v[kNumbers];
   for (Row& r : rows) {
-    double id, spin[3];
-    in >> id >> r.radius >> r.x[0] >> r.x[1] >> r.x[2] >> r.v[0] >> r.v[1] >> r.v[2] >> spin[0] >>
-        spin[1] >> spin[2];
-    for (double& f : r.f_barrel) in >> f;
-    for (double& f : r.f_screw) in >> f;
-    for (double& s : r.s) in >> s;
-    if (!in) bad_run(path, "(truncated)", "must hold NUMBER OF ATOMS rows");
+    if (!std::getline(in, line)) {
+      ++lineno;
+      bad_line("the file ends after " + std::to_string(&r - rows.data()) + " of the " +
+               std::to_string(n) + " atom rows of NUMBER OF ATOMS");
+    }
+    ++lineno;
+    // Exactly the 23 columns, each a whole number token (strtod must read all of it: "1x" or a
+    // NUL byte is not a number).
+    std::size_t k = 0;
+    for (std::size_t at = line.find_first_not_of(" \t\r"); at != std::string::npos;
+         at = line.find_first_not_of(" \t\r", at)) {
+      const std::size_t end = std::min(line.find_first_of(" \t\r", at), line.size());
+      const std::string tok = line.substr(at, end - at);
+      if (k == kNumbers)
+        bad_line("must hold the " + std::to_string(kNumbers) + " numbers of the ATOMS columns");
+      char* stop = nullptr;
+      v[k] = std::strtod(tok.c_str(), &stop);
+      if (stop != tok.c_str() + tok.size())
+        bad_line("'" + printable(tok.substr(0, 40)) + "' is not a number (column " + kCols[k] +
+                 ")");
+      ++k;
+      at = end;
+    }
+    if (k != kNumbers)
+      bad_line("must hold the " + std::to_string(kNumbers) + " numbers of the ATOMS columns, not " +
+               std::to_string(k));
+    if (!(v[0] >= 1 && v[0] <= 9e15 && v[0] == std::floor(v[0])))
+      bad_line("atom id " + printable(fmt::format("{}", v[0])) + " must be a whole number >= 1");
+    ids.push_back(static_cast<long long>(v[0]));
+    r.radius = v[1];
+    for (int d = 0; d < 3; ++d) {
+      r.x[d] = v[2 + d];
+      r.v[d] = v[5 + d];  // v[8 .. 10]: the spin, in the dump for the user
+      r.f_barrel[d] = v[11 + d];
+      r.f_screw[d] = v[14 + d];
+    }
+    for (int d = 0; d < 6; ++d) r.s[d] = v[17 + d];
     // A radius <= 0 (or huge) or an infinite number would be averaged into the fields unseen.
-    bool finite = std::isfinite(r.radius);
-    for (const double* a : {r.x, r.v, r.f_barrel, r.f_screw})
-      for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(a[k]);
-    for (double s : r.s) finite = finite && std::isfinite(s);
+    bool finite = true;
+    for (double x : v) finite = finite && std::isfinite(x);
     if (!finite || !(r.radius > 0 && r.radius < 1e3))
-      bad_run(path, "(atom " + std::to_string(&r - rows.data() + 1) + ")",
-              "must have a radius in (0, 1000) m and finite positions, velocities, forces and "
-              "stresses");
+      bad_run(path,
+              "(atom " + std::to_string(&r - rows.data() + 1) + ", line " + std::to_string(lineno) +
+                  ")",
+              "must have a radius in (0, 1000) m and finite positions, velocities, spins, forces "
+              "and stresses");
+  }
+  // Every particle once: a repeated id (two runs' dumps concatenated) would be averaged twice.
+  {
+    std::vector<std::pair<long long, long long>> seen;  // (id, line)
+    seen.reserve(ids.size());
+    const long long first_row = lineno - n + 1;
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      seen.emplace_back(ids[i], first_row + static_cast<long long>(i));
+    std::sort(seen.begin(), seen.end());
+    for (std::size_t i = 1; i < seen.size(); ++i)
+      if (seen[i].first == seen[i - 1].first)
+        bad_run(path, "line " + std::to_string(seen[i].second),
+                "atom id " + std::to_string(seen[i].first) + " appears twice (first at line " +
+                    std::to_string(seen[i - 1].second) + "): a dump holds each particle once");
+  }
+  // One snapshot a file: after the atom rows only white space (a second snapshot, or junk, would
+  // be silently ignored).
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.find_first_not_of(" \t\r") != std::string::npos)
+      bad_run(path, "line " + std::to_string(lineno),
+              "'" + printable(line.substr(0, 40)) + "' after the " + std::to_string(n) +
+                  " atom rows of NUMBER OF ATOMS: a dump file holds one snapshot and nothing "
+                  "after it");
   }
   return rows;
 }

@@ -262,3 +262,58 @@ TEST_CASE("Importing a directory without a run is bad input", "[liggghts][io]") 
   const CaseSpec c = test_case();
   CHECK_THROWS_AS(import_liggghts(c, "/nonexistent/screwflow_lg"), InputError);
 }
+
+// The synthetic run above with the particle rows of each dump given (NUMBER OF ATOMS 2).
+std::string synthetic_run(const std::string& tag, const std::string& rows) {
+  const std::string dir = tmpdir(tag);
+  REQUIRE(::mkdir(dir.c_str(), 0755) == 0);
+  REQUIRE(::mkdir((dir + "/post").c_str(), 0755) == 0);
+  std::ofstream(dir + "/screwflow_export.json")
+      << R"({"format": "screwflow-liggghts-export 1", "case": "lg-test", "particles": 2,
+      "solid_fraction": 0.1, "time_step_s": 1e-5, "rotation_start_step": 100,
+      "average_start_step": 200, "average_steps": 100, "free_volume_m3": 2.67e-7})";
+  for (long long s : {200, 250}) {
+    std::ofstream f(dir + "/post/particles_" + std::to_string(s) + ".dump", std::ios::binary);
+    f << "ITEM: TIMESTEP\n"
+      << s << "\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff pp\n"
+      << "-0.006 0.006\n-0.006 0.006\n0 0.005\n"
+      << "ITEM: ATOMS id radius x y z vx vy vz omegax omegay omegaz f_force_wbarrel[1] "
+         "f_force_wbarrel[2] f_force_wbarrel[3] f_force_wscrew[1] f_force_wscrew[2] "
+         "f_force_wscrew[3] c_str[1] c_str[2] c_str[3] c_str[4] c_str[5] c_str[6]\n"
+      << rows;
+  }
+  std::ofstream(dir + "/log.screwflow")
+      << "Loop time of 1.0 on 1 procs for 100 steps with 2 atoms, finish time x\n";
+  return dir;
+}
+
+// Duplicated atom ids (a dump of two runs concatenated, or a hand-edited one) were averaged as two
+// particles, and anything after the NUMBER OF ATOMS rows was ignored; both are bad input naming the
+// file, the line and the rule.
+TEST_CASE("A dump with duplicate atom ids, bad rows or trailing junk is refused with its line",
+          "[liggghts][io][hostile]") {
+  const CaseSpec c = test_case();
+  const std::string a = "1 0.0005 0.0045 0 0.0025 0 0 0.1 0 0 0 -0.01 0 0 0 0 0 0 0 0 0 0 0\n";
+  const std::string b = "2 0.0005 0 0.0025 0.0025 0 0 0.3 0 0 0 0 0 0 0 0.02 0 0 0 0 0 0 0\n";
+  const std::string b_as_1 = "1" + b.substr(1);
+  REQUIRE_NOTHROW(import_liggghts(c, synthetic_run("good", a + b)));
+  REQUIRE_NOTHROW(import_liggghts(c, synthetic_run("good_ws", a + b + "\n  \n")));
+  const auto refused = [&](const std::string& tag, const std::string& rows,
+                           const std::string& rule) {
+    INFO(tag);
+    const std::string dir = synthetic_run(tag, rows);
+    CHECK_THROWS_AS(import_liggghts(c, dir), InputError);
+    CHECK_THROWS_WITH(import_liggghts(c, dir),
+                      Catch::Contains(dir + "/post/particles_200.dump") && Catch::Contains(rule));
+  };
+  refused("duplicate", a + b_as_1, "line 11");
+  refused("duplicate_rule", a + b_as_1, "atom id 1 appears twice");
+  refused("junk", a + b + "junk\n", "line 12");
+  refused("extra_row", a + b + b, "after the 2 atom rows");
+  refused("nul", a + b + std::string(4, '\0'), "line 12");
+  refused("short_row", a + "2 0.0005 0 0.0025\n", "line 11");
+  refused("long_row", a + b.substr(0, b.size() - 1) + " 7\n", "23 numbers");
+  refused("word", a + "2 0.0005 x" + b.substr(8), "line 11");
+  refused("bad_id", a + "-2" + b.substr(1), "atom id");
+  refused("frac_id", a + "2.5" + b.substr(1), "atom id");
+}
