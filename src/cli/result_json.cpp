@@ -91,15 +91,24 @@ nlohmann::json result_json(const CaseSpec& c, const SolveResult& r) {
     j["discharge_max_m3_s"] = r.bounds->discharge_max_m3_s;
   }
   const auto& res = r.residuals;
-  j["residuals"] = {{"Fr", res.fr}, {"Ft", res.ft}, {"Fz", res.fz},      {"Tr", res.tr},
-                    {"Tt", res.tt}, {"Tz", res.tz}, {"exact", res.exact}};
+  // The sheared field forms only the exact relation: the six balances are null there.
+  const auto formed = [&](double v) {
+    return res.formed ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  j["residuals"] = {{"Fr", formed(res.fr)}, {"Ft", formed(res.ft)}, {"Fz", formed(res.fz)},
+                    {"Tr", formed(res.tr)}, {"Tt", formed(res.tt)}, {"Tz", formed(res.tz)},
+                    {"exact", res.exact}};
   // Which form the residuals are of: the paper closure reports the printed balances; every other
-  // closure the corrected ones, whose (Fr), (Ft), (Tr), (Tt) define the side-face resultants below.
-  j["balances"] =
-      to_string(r.closure == Closure::paper ? BalanceForm::paper : BalanceForm::corrected);
+  // closure the corrected ones, whose (Fr), (Ft), (Tr), (Tt) define the side-face resultants below;
+  // the sheared field its own equations ("field").
+  j["balances"] = !res.formed ? "field"
+                              : to_string(r.closure == Closure::paper ? BalanceForm::paper
+                                                                      : BalanceForm::corrected);
   j["phi_b_upper_bound_deg"] = phi_upper_bound_rad(c.geometry, c.friction) * kDeg;
-  if (r.status == Status::converged || r.status == Status::infeasible) {
-    const SideResultants sr = side_resultants(c.geometry, c.friction, r.phi_b_rad, r.moments);
+  if (r.side_resultants || r.status == Status::converged || r.status == Status::infeasible) {
+    const SideResultants sr = r.side_resultants
+                                  ? *r.side_resultants
+                                  : side_resultants(c.geometry, c.friction, r.phi_b_rad, r.moments);
     j["side_resultants"] = {
         {"Pbar", sr.pbar}, {"Zbar", sr.zbar}, {"Sr00", sr.sr00}, {"Sr01_plus_Sz10", sr.sr01_sz10}};
   }
@@ -119,6 +128,16 @@ nlohmann::json result_json(const CaseSpec& c, const SolveResult& r) {
   j["profiles"] = {{"r_m", r.flow_profiles.r_m},
                    {"v_theta_m_s", r.flow_profiles.v_theta_m_s},
                    {"v_z_m_s", r.flow_profiles.v_z_m_s}};
+  if (r.wall_loads) {
+    const auto load = [](const WallLoad& w) {
+      return nlohmann::json{{"mobilised_friction", w.mobilised_friction},
+                            {"mean_normal_stress", w.mean_normal_stress}};
+    };
+    j["walls"] = {{"barrel", load(r.wall_loads->barrel)},
+                  {"shaft", load(r.wall_loads->shaft)},
+                  {"leading", load(r.wall_loads->leading)},
+                  {"trailing", load(r.wall_loads->trailing)}};
+  }
   if (r.kinematics_used == Kinematics::sheared) {
     const auto& b = c.model.rheology;
     j["rheology"] = {{"mu_s", b.mu_s},       {"mu_2", b.mu_2},
@@ -203,6 +222,15 @@ std::string result_table(const CaseSpec& c, const SolveResult& r) {
   row("plunger discharge (Roberts)", r.discharge.plunger_bulk_m3_s * 3600, "m^3/h");
   row("frictionless discharge", r.discharge.frictionless_bulk_m3_s * 3600, "m^3/h");
   row("volumetric efficiency", r.discharge.volumetric_efficiency, "-");
+  if (r.wall_loads) {
+    s += "  walls: mobilised friction / mean normal stress over the barrel's\n";
+    for (const auto& [label, w] :
+         {std::pair{"barrel", r.wall_loads->barrel}, std::pair{"shaft", r.wall_loads->shaft},
+          std::pair{"leading flight", r.wall_loads->leading},
+          std::pair{"trailing (pushing) flight", r.wall_loads->trailing}})
+      s += fmt::format("  {:<34} {:>14} -\n", label,
+                       fmt::format("{:.4f} / {:.4f}", w.mobilised_friction, w.mean_normal_stress));
+  }
   row("torque per barrel pressure", r.torque_per_pressure_m3, "N m/Pa (one pitch)");
   row("power per barrel pressure", r.power_per_pressure_m3_s, "W/Pa (one pitch)");
   if (r.torque_n_m) row("drive torque", *r.torque_n_m, "N m (one pitch)");

@@ -50,6 +50,20 @@ sheared::Options options_of(const CaseSpec& c) {
   return o;
 }
 
+// The field's wall loads: moments and profiles (sheared::wall_moments), and per wall the
+// mobilised friction and mean normal stress.
+void wall_loads_of(const sheared::Options& o, const sheared::Result& s, SolveResult& r) {
+  r.moments = sheared::wall_moments(o, s);
+  r.profiles = sheared::wall_profiles(s);
+  WallLoads loads;
+  loads.barrel = {s.mobilised_barrel, r.moments.pb0 / o.geometry.pitch_m};
+  loads.shaft = {s.mobilised_shaft, s.mean_pressure_shaft};
+  loads.leading = {s.mobilised_leading, s.mean_pressure_leading};
+  loads.trailing = {s.mobilised_trailing, s.mean_pressure_trailing};
+  r.wall_loads = loads;
+  r.side_resultants = s.side_resultants;
+}
+
 }  // namespace
 
 ShearedTotals solve_sheared(const CaseSpec& c, SolveResult& r) {
@@ -73,9 +87,13 @@ ShearedTotals solve_sheared(const CaseSpec& c, SolveResult& r) {
                                                     : c.model.rheology.wall_source) +
               ": " + s.message;
   r.phi_b_rad = std::clamp(s.phi_b_layer_rad, 0.0, kPi / 2);
-  // Mean barrel normal stress = 1 on one pitch: Pb0 = p; the other moments are not formed.
-  r.moments = PressureMoments{};
-  r.moments.pb0 = c.geometry.pitch_m;
+  wall_loads_of(o, s, r);
+  // The field solves its own equations: of the plug's balances only the exact relation is formed.
+  r.residuals = BalanceResiduals{};
+  r.residuals.formed = false;
+  // (Tz) - h (Fz) per unit dtheta, in m^3 per unit mean barrel stress (the terms are scaled by r_b).
+  const double rb = c.geometry.barrel_radius_m;
+  r.residuals.exact = (s.barrel_power_term + s.screw_power_term) * rb * rb * rb;
   r.solver.name = "sheared";
   r.solver.iterations = s.iterations;
   r.solver.message = s.message;

@@ -410,6 +410,7 @@ void fill_results(const Options& o, const detail::Problem& p, const detail::Law&
   const double gw[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
   const double layer_r = 1.0 - o.barrel_layer_fraction * (1.0 - m.re.front());
   double area = 0.0, vz_int = 0.0, lay_vt = 0.0, lay_vz = 0.0, down = 0.0;
+  double pbar = 0.0, zbar = 0.0, sr00 = 0.0, sr01_sz10 = 0.0;  // side face, sigma = -P I + tau
   for (int ez = 0; ez < m.nz; ++ez)
     for (int er = 0; er < m.nr; ++er) {
       const double r0 = m.re[er], r1 = m.re[er + 1];
@@ -424,6 +425,13 @@ void fill_results(const Options& o, const detail::Problem& p, const detail::Law&
           area += w * r;
           vz_int += w * r * v[2];
           down += w * v[1];
+          double tau[3][3], div;
+          detail::deviatoric_stress(q, hx, law, tau, div);
+          const double zeta = m.ze[ez] + (gx[gj] + 1.0) * jz;
+          pbar += w * (q[9] - tau[1][1]);
+          zbar += w * zeta * (q[9] - tau[1][1]);
+          sr00 += w * tau[0][1];
+          sr01_sz10 += w * (zeta * tau[0][1] + r * tau[2][1]);
         }
       // The part of the element inside the barrel layer.
       const double a = std::max(r0, layer_r);
@@ -444,6 +452,8 @@ void fill_results(const Options& o, const detail::Problem& p, const detail::Law&
   res.scaled_axial_velocity = vz_int / area;
   res.axial_velocity_m_s = res.scaled_axial_velocity * vscale;
   res.phi_b_layer_rad = std::atan2(lay_vz, lay_vt);
+  res.side_resultants = {pbar * rb * rb, zbar * rb * rb * rb, sr00 * rb * rb,
+                         sr01_sz10 * rb * rb * rb};
   {
     double vt = 0.0, vzb = 0.0;
     for (int j = 0; j < nz; ++j) {
@@ -604,6 +614,62 @@ std::string validate(const Options& o) {
     if (!(o.fluidity_penalty > 0)) return rule("fluidity_penalty", o.fluidity_penalty, "> 0");
   }
   return {};
+}
+
+namespace {
+
+// The wall points of one wall (0 shaft, 1 barrel, 2 leading, 3 trailing) in order along it.
+std::vector<const Result::WallPoint*> points_of(const Result& r, int wall) {
+  std::vector<const Result::WallPoint*> v;
+  for (const auto& w : r.wall_points)
+    if (w.wall == wall) v.push_back(&w);
+  std::stable_sort(v.begin(), v.end(), [wall](const auto* a, const auto* b) {
+    return wall < 2 ? a->zeta_m < b->zeta_m : a->r_m < b->r_m;
+  });
+  return v;
+}
+
+}  // namespace
+
+PressureMoments wall_moments(const Options& o, const Result& r) {
+  const double h = lead_of(o);
+  PressureMoments m;
+  const auto along_zeta = [&](int wall, double radius, double& k0, double& k1) {
+    for (const auto* w : points_of(r, wall)) {
+      const double dz = w->area_m2 / radius;  // dA = r dzeta
+      k0 += dz * w->normal_stress;
+      k1 += dz * w->zeta_m * w->normal_stress;
+    }
+  };
+  along_zeta(1, o.geometry.barrel_radius_m, m.pb0, m.pb1);
+  along_zeta(0, o.geometry.shaft_radius_m, m.ps0, m.ps1);
+  const auto along_r = [&](int wall, double& k0, double& k1, double& k2) {
+    for (const auto* w : points_of(r, wall)) {
+      const double dr = w->area_m2 / std::sqrt(w->r_m * w->r_m + h * h);  // dA = sqrt(r^2+h^2) dr
+      k0 += dr * w->normal_stress;
+      k1 += dr * w->r_m * w->normal_stress;
+      k2 += dr * w->r_m * w->r_m * w->normal_stress;
+    }
+  };
+  along_r(2, m.plw0, m.plw1, m.plw2);
+  along_r(3, m.ptw0, m.ptw1, m.ptw2);
+  m.pbar = r.side_resultants.pbar;
+  return m;
+}
+
+PressureProfiles wall_profiles(const Result& r) {
+  PressureProfiles p;
+  for (const auto* w : points_of(r, 1)) {
+    p.zeta_m.push_back(w->zeta_m);
+    p.barrel.push_back(w->normal_stress);
+  }
+  for (const auto* w : points_of(r, 0)) p.shaft.push_back(w->normal_stress);
+  for (const auto* w : points_of(r, 2)) {
+    p.r_m.push_back(w->r_m);
+    p.leading.push_back(w->normal_stress);
+  }
+  for (const auto* w : points_of(r, 3)) p.trailing.push_back(w->normal_stress);
+  return p;
 }
 
 Result solve(const Options& o) {

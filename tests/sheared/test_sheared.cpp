@@ -180,6 +180,81 @@ TEST_CASE("FlatFlightsWithANewtonianBulkGiveCircularCouetteFlow", "[sheared]") {
   CHECK(err[0] / err[1] > 6.0);  // Q2: third order at the nodes or better
 }
 
+TEST_CASE("CircularCouetteFlowLoadsEveryWallAndTheSideFaceUniformly", "[sheared]") {
+  // The Couette flow above carries a uniform pressure and no normal viscous stress (tau_rr =
+  // tau_thetatheta = tau_zz = 0), so P_n = 1 on every wall and -sigma_thetatheta = 1 on the side face:
+  // Pb_k = Ps_k = p^(k+1) / (k+1), Plw_k = Ptw_k = (r_b^(k+1) - r_s^(k+1)) / (k+1) and
+  // P-bar = (r_b - r_s) p, per unit mean barrel stress.
+  sh::Options o = campaign(1.0, 0.5, 0.0, 1.0);
+  o.lead_m = 0.0;
+  o.rheology = sh::Rheology::newtonian;
+  o.barrel.law = sh::WallLaw::no_slip;
+  o.shaft.law = sh::WallLaw::no_slip;
+  o.cells_r = 8;
+  o.cells_zeta = 2;
+  const auto r = sh::solve(o);
+  REQUIRE(r.status == sh::Status::converged);
+  const double rb = o.geometry.barrel_radius_m, rs = o.geometry.shaft_radius_m;
+  const double p = o.geometry.pitch_m;
+  const PressureMoments m = sh::wall_moments(o, r);
+  const double tol = 1e-4;  // the Q2 field's error in the Couette profile (test above)
+  CHECK(m.pb0 == Approx(p).epsilon(1e-12));  // the normalisation itself
+  CHECK(m.pb1 == Approx(p * p / 2).epsilon(tol));
+  CHECK(m.ps0 == Approx(p).epsilon(tol));
+  CHECK(m.ps1 == Approx(p * p / 2).epsilon(tol));
+  const double flight[3] = {rb - rs, (rb * rb - rs * rs) / 2, (rb * rb * rb - rs * rs * rs) / 3};
+  const double leading[3] = {m.plw0, m.plw1, m.plw2}, trailing[3] = {m.ptw0, m.ptw1, m.ptw2};
+  for (int k = 0; k < 3; ++k) {
+    CHECK(leading[k] == Approx(flight[k]).epsilon(tol));
+    CHECK(trailing[k] == Approx(flight[k]).epsilon(tol));
+  }
+  CHECK(m.pbar == Approx((rb - rs) * p).epsilon(tol));
+  // The side face's shear: tau_rt = eta (dv/dr - v/r) = -2 eta B / r^2 for v = A r + B / r (screw
+  // frame, v(r_s) = 0, v(r_b) = -omega r_b), tau_zt = 0; eta = viscosity / omega per unit stress.
+  const double w = o.speed_rad_s;
+  const double bcoef = w * rb * rb * rs * rs / (rb * rb - rs * rs);
+  const double shear = o.viscosity / w * (-2.0 * bcoef) * (1.0 / rs - 1.0 / rb);
+  const SideResultants& side = r.side_resultants;
+  CHECK(side.pbar == Approx((rb - rs) * p).epsilon(tol));
+  CHECK(side.zbar == Approx((rb - rs) * p * p / 2).epsilon(tol));
+  CHECK(side.sr00 == Approx(p * shear).epsilon(1e-3));
+  CHECK(side.sr01_sz10 == Approx(p * p / 2 * shear).epsilon(1e-3));
+  const PressureProfiles pr = sh::wall_profiles(r);
+  REQUIRE(pr.zeta_m.size() == pr.barrel.size());
+  REQUIRE(pr.shaft.size() == pr.barrel.size());
+  REQUIRE(pr.r_m.size() == pr.leading.size());
+  REQUIRE(pr.trailing.size() == pr.leading.size());
+  for (const auto* v : {&pr.barrel, &pr.shaft, &pr.leading, &pr.trailing})
+    for (double x : *v) CHECK(x == Approx(1.0).epsilon(tol));
+  CHECK(std::is_sorted(pr.zeta_m.begin(), pr.zeta_m.end()));
+  CHECK(std::is_sorted(pr.r_m.begin(), pr.r_m.end()));
+}
+
+TEST_CASE("TheWallMomentsIntegratePolynomialsOnTheHelicalWallsExactly", "[sheared]") {
+  // The wall quadrature (3 Gauss points per edge) is exact for polynomials of degree 5 per edge:
+  // with P_n replaced by 1 + zeta / p on barrel and shaft and by r^2 / r_b^2 on the helicoids,
+  // the moments are closed forms whatever the helix (the area element sqrt(r^2 + h^2) dr).
+  sh::Options o = campaign(3.0, 0.5, 0.5, 0.36);
+  auto r = sh::solve(o);
+  REQUIRE(r.status == sh::Status::converged);
+  const double rb = o.geometry.barrel_radius_m, rs = o.geometry.shaft_radius_m;
+  const double p = o.geometry.pitch_m;
+  for (auto& w : r.wall_points)
+    w.normal_stress = w.wall < 2 ? 1.0 + w.zeta_m / p : w.r_m * w.r_m / (rb * rb);
+  const PressureMoments m = sh::wall_moments(o, r);
+  const auto pw = [](double a, int k) { return std::pow(a, k); };
+  const double leading[3] = {m.plw0, m.plw1, m.plw2}, trailing[3] = {m.ptw0, m.ptw1, m.ptw2};
+  CHECK(m.pb0 == Approx(1.5 * p).epsilon(1e-12));
+  CHECK(m.pb1 == Approx(p * p / 2 + p * p / 3).epsilon(1e-12));
+  CHECK(m.ps0 == Approx(1.5 * p).epsilon(1e-12));
+  CHECK(m.ps1 == Approx(p * p / 2 + p * p / 3).epsilon(1e-12));
+  for (int k = 0; k < 3; ++k) {
+    const double exact = (pw(rb, k + 3) - pw(rs, k + 3)) / ((k + 3) * rb * rb);
+    CHECK(leading[k] == Approx(exact).epsilon(1e-12));
+    CHECK(trailing[k] == Approx(exact).epsilon(1e-12));
+  }
+}
+
 TEST_CASE("AThinGapWideChannelGivesPlaneCouetteAndCouettePoiseuilleFlow", "[sheared]") {
   // H = r_b - r_s << r_b and << the channel width: mid-channel, with no slip at barrel and shaft
   // and frictionless flights, the down-channel velocity is plane Couette, u_t = -cos(a_b) y, and

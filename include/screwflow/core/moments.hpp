@@ -30,4 +30,13 @@ struct PressureProfiles {
   std::vector<double> trailing;  // P_tw(r), the pushing flight
 };
 
+// Resultants of the tractions on a side face theta = const of one pitch, per unit dtheta
+// (docs/physics.md "Side faces"), sigma the stress (tension positive), integrals over the face's
+// dr dzeta: pbar = int -sigma_tt (the paper's P-bar), zbar = int -zeta sigma_tt,
+// sr00 = int sigma_rt, sr01_sz10 = int (zeta sigma_rt + r sigma_zt). The rigid-plug model infers
+// them from its balances (side_resultants in model/balances.hpp); the sheared field integrates them.
+struct SideResultants {
+  double pbar = 0, zbar = 0, sr00 = 0, sr01_sz10 = 0;
+};
+
 }  // namespace screwflow

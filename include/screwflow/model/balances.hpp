@@ -17,17 +17,7 @@ namespace screwflow {
 enum class BalanceForm { corrected, paper };
 const char* to_string(BalanceForm f);
 
-// Resultants of the side-face tractions (per unit dtheta). The two side faces map onto each other
-// by a screw motion, so they contribute nothing to the e_z balances. With sigma the stress in the
-// plug:
-//   pbar       = the normal-pressure resultant (the paper's P-bar), enters (Fr) and -h pbar in
-//   (Tr); zbar       = its first zeta-moment, enters -zbar in (Tt); sr00       = the resultant of
-//   sigma_r_theta, enters (Ft) and -h sr00 in (Tt); sr01_sz10  = S^r_01 + S^z_10, the zeta-moment
-//   of sigma_r_theta plus the r-moment of sigma_z_theta,
-//                enters (Tr) (only the sum appears).
-struct SideResultants {
-  double pbar = 0, zbar = 0, sr00 = 0, sr01_sz10 = 0;
-};
+// SideResultants (the side-face tractions' resultants): screwflow/core/moments.hpp.
 
 // All six residuals and the exact relation for plug angle phi_b, wall moments m and side resultants
 // (corrected form). exact = (Tz) - h (Fz), written out independently as in docs/physics.md "Exact

@@ -25,10 +25,23 @@ enum class Status {
 const char* to_string(Status s);
 
 // The six balances of the wedge element and the exact relation (Tz) - h (Fz), per unit dtheta.
+// kinematics = sheared solves the field's own equations instead: only the exact relation is
+// formed (the field's barrel plus screw power terms), the six balances are not (formed = false).
 struct BalanceResiduals {
   double fr = 0, ft = 0, fz = 0;
   double tr = 0, tt = 0, tz = 0;
   double exact = 0;
+  bool formed = true;
+};
+
+// kinematics = sheared: per wall, the mobilised friction (total tangential over total normal
+// traction, as the DEM reports it) and the area-mean normal stress over the mean barrel one.
+struct WallLoad {
+  double mobilised_friction = 0.0;
+  double mean_normal_stress = 0.0;
+};
+struct WallLoads {
+  WallLoad barrel, shaft, leading, trailing;
 };
 
 struct SolverInfo {
@@ -74,7 +87,9 @@ struct SolveResult {
   std::optional<double> m;
   std::optional<PhiBounds> bounds;
 
-  PressureMoments moments;  // normalised: mean barrel pressure = 1
+  // Normalised: mean barrel pressure = 1. kinematics = sheared: the field's wall normal stress
+  // P_n, the profiles sampled at its wall quadrature points, the moments by that quadrature.
+  PressureMoments moments;
   PressureProfiles profiles;
   BalanceResiduals residuals;
   SolverInfo solver;
@@ -99,7 +114,11 @@ struct SolveResult {
 
   Kinematics kinematics_used = Kinematics::rigid_plug;  // model.kinematics
   FlowProfiles flow_profiles;
-  FlowFields flow_fields;  // kinematics = sheared only
+  FlowFields flow_fields;               // kinematics = sheared only
+  std::optional<WallLoads> wall_loads;  // kinematics = sheared only
+  // kinematics = sheared: the side-face resultants integrated over the field (the rigid plug's
+  // are inferred from its balances when reported).
+  std::optional<SideResultants> side_resultants;
   // kinematics = sheared: the pressure scale (mean barrel normal stress, Pa) behind the inertial
   // number, and how it was estimated (docs/sheared.md); 0 when the bulk is quasi-static.
   double inertial_pressure_scale_pa = 0.0;

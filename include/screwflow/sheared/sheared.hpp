@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "screwflow/core/geometry.hpp"
+#include "screwflow/core/moments.hpp"
 #include "screwflow/core/slip_limit_curve.hpp"
 
 namespace screwflow::sheared {
@@ -171,6 +172,9 @@ struct Result {
   double mean_k_perp_leading = 0.0, mean_k_perp_trailing = 0.0;
   // The same for E = (s_hat.D.s_hat) d_p / |s| (0 without particle_diameter_m).
   double mean_e_barrel = 0.0, mean_e_shaft = 0.0, mean_e_leading = 0.0, mean_e_trailing = 0.0;
+  // The tractions on a side face theta = const of the channel, per unit mean barrel normal stress,
+  // integrated over the cross-section (screwflow/core/moments.hpp; m^2 and m^3).
+  SideResultants side_resultants;
   // Every wall quadrature point (3 per element edge), for profiles along the walls.
   struct WallPoint {
     int wall = 0;  // 0 shaft, 1 barrel, 2 leading flight, 3 trailing flight
@@ -201,5 +205,13 @@ struct Result {
 };
 
 Result solve(const Options& o);
+
+// The field's wall loads in the rigid-plug model's terms (docs/physics.md "Pressure moments"), per
+// unit mean barrel normal stress: the ten wall moments of its wall normal stress P_n by its own wall
+// quadrature (dzeta = dA / r on barrel and shaft, dr = dA / sqrt(r^2 + h^2) on the flights), and
+// P-bar = side_resultants.pbar. Profiles: P_n at the wall quadrature points, in order along
+// each wall (barrel and shaft share the zeta points, the two flights the r points).
+PressureMoments wall_moments(const Options& o, const Result& r);
+PressureProfiles wall_profiles(const Result& r);
 
 }  // namespace screwflow::sheared
