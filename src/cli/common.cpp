@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <iostream>
 #include <stdexcept>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -42,6 +44,7 @@ CaseSpec load_case_args(const CaseArgs& args) {
 // written). One line each.
 int guarded(const std::function<int()>& body) {
   try {
+    check_openmp_threads();
     return body();
   } catch (const InputError& e) {
     std::cerr << "screwflow: bad input: " << one_line(e.what()) << "\n";
@@ -53,6 +56,28 @@ int guarded(const std::function<int()>& body) {
     std::cerr << "screwflow: error: " << one_line(e.what()) << "\n";
     return kExitFailed;
   }
+}
+
+int thread_limit() {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return std::clamp(4 * cores, 64, dem::kMaxThreads);
+}
+
+std::string thread_count_rule(long long n) {
+  if (n >= 0 && n <= thread_limit()) return "";
+  return fmt::format(
+      "must be in [0, {}]: at most 4 threads a core of the {} core(s) here, at least 64 and at "
+      "most {}",
+      thread_limit(), std::max(1u, std::thread::hardware_concurrency()), dem::kMaxThreads);
+}
+
+void check_openmp_threads() {
+  const int n = omp_get_max_threads();
+  if (n <= thread_limit()) return;
+  const char* env = std::getenv("OMP_NUM_THREADS");
+  throw InputError("environment", "OMP_NUM_THREADS", env ? one_line(env) : std::to_string(n),
+                   "asks for " + std::to_string(n) + " OpenMP threads: " + thread_count_rule(n) +
+                       " (set it lower, or pass --threads N)");
 }
 
 void apply_threads(int threads) {

@@ -38,6 +38,16 @@ int guarded(const std::function<int()>& body);
 // Sets the OpenMP thread count from --threads (0 = leave OMP_NUM_THREADS / the default).
 void apply_threads(int threads);
 
+// The most OpenMP threads a command may start: 4 a core of this machine, at least 64 and at most
+// dem::kMaxThreads (1024). Beyond it libgomp printed its own "Thread creation failed" and exited,
+// and OMP_NUM_THREADS=100000 crashed (SIGSEGV) in the first parallel region.
+int thread_limit();
+// "" for a thread count within thread_limit(), else the rule it breaks (for --threads' validator).
+std::string thread_count_rule(long long n);
+// Throws InputError naming OMP_NUM_THREADS when the OpenMP default (after --threads) exceeds
+// thread_limit(); guarded() calls it before every command body.
+void check_openmp_threads();
+
 // Checks, before any work is done, that an output file can be written at path, by the rule of
 // screwflow/report/atomic_file.hpp (a FIFO or character device is written through, a symlink followed, a
 // directory, socket or block device refused). Throws InputError naming the path. "" and "-" pass.

@@ -85,8 +85,8 @@ int main(int argc, char** argv) {
   // too.
   app.add_option_function<int>(
          "--threads", [](const int& n) { screwflow::cli::apply_threads(n); },
-         "OpenMP threads for parallel work (0 = OMP_NUM_THREADS or all cores); results do not "
-         "depend on it")
+         "OpenMP threads for parallel work (0 = OMP_NUM_THREADS or all cores; at most 4 a core, "
+         "at least 64 and at most 1024, as OMP_NUM_THREADS); results do not depend on it")
       ->default_str("0")
       ->trigger_on_parse();
   // Global, before or after the command: progress and notes on stderr for every command.
@@ -119,7 +119,19 @@ int main(int argc, char** argv) {
     for (CLI::Option* o : a->get_options())
       if (o->get_type_size() != 0) o->check(non_empty);
   // After non_empty, so that --threads '' is named an empty value rather than out of range.
-  app.get_option("--threads")->check(CLI::Range(0, 4096));
+  app.get_option("--threads")
+      ->check(CLI::Validator(
+          [](std::string& s) {
+            long long n = -1;
+            try {
+              n = std::stoll(s);
+            } catch (const std::exception&) {
+              return std::string("must be a whole number");
+            }
+            const std::string rule = screwflow::cli::thread_count_rule(n);
+            return rule.empty() ? rule : "value " + s + " " + rule;
+          },
+          "INT in [0, " + std::to_string(screwflow::cli::thread_limit()) + "]", "thread count"));
   // CLI11 drops the empty elements of a list ("0.1,,0.2" is read as 0.1,0.2): the raw text of a
   // delimited option of the command given is checked here.
   {

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -879,7 +880,7 @@ TEST_CASE("LiggghtsDumpRowsWithANegativeRadiusAreBadInput", "[cli][hostile]") {
   write(dump, header + "1 -1 0.01 0 0.01 0 0 0.1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n");
   expect_bad_input("import-liggghts " + deck + " --case " + (dir / "d.toml").string() + " --out " +
                        (dir / "res").string(),
-                   "(atom 1): must have a radius in (0, 1000) m");
+                   "(atom 1, line 10): must have a radius in (0, 1000) m");
   CHECK_FALSE(fs::exists(dir / "res"));
 }
 
@@ -971,4 +972,37 @@ TEST_CASE("ACampaignWithALinkLoopOrAnEscapeInADatasetNameIsHandled", "[cli][host
   fs::copy(fs::path(source_path("validation/campaign")) / "pd1_mu0", dir / "x\033[2Jy",
            fs::copy_options::recursive);
   expect_bad_input("validate " + dir.string(), "x\\x1b[2Jy");
+}
+
+// An absurd thread count reached libgomp, which printed its own "Thread creation failed" and
+// exited, and OMP_NUM_THREADS=100000 crashed (SIGSEGV) in the first parallel region: both are now
+// refused before OpenMP starts a thread, above 4 a core (at least 64, at most 1024).
+TEST_CASE("ThreadCountsBeyondTheLimitAreBadInputBeforeOpenMpSeesThem", "[cli][hostile]") {
+  const std::string sweep = "sweep " + source_path("cases/paper_pd1.toml") +
+                            " --param friction.barrel --from 0.2 --to 0.4 --points 2";
+  for (const char* n : {"4096", "1025", "99999999999", "2147483648"}) {
+    INFO(n);
+    const CliRun r = run_cli(std::string("--threads ") + n + " " + sweep);
+    CHECK(r.status == 2);
+    CHECK(r.err.find("--threads") != std::string::npos);
+    CHECK(r.err.find(n) != std::string::npos);
+    CHECK(r.err.find("Thread creation") == std::string::npos);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.out.empty());
+  }
+  CHECK(run_cli("--threads 2 " + sweep).status == 0);
+  // The environment's count, the same rule; --threads overrides it.
+  const char* before = std::getenv("OMP_NUM_THREADS");
+  const std::string saved = before ? before : "";
+  ::setenv("OMP_NUM_THREADS", "100000", 1);
+  const CliRun env = run_cli(sweep);
+  const CliRun overridden = run_cli("--threads 2 " + sweep);
+  if (before)
+    ::setenv("OMP_NUM_THREADS", saved.c_str(), 1);
+  else
+    ::unsetenv("OMP_NUM_THREADS");
+  CHECK(env.status == 2);
+  CHECK(env.err.find("OMP_NUM_THREADS = 100000") != std::string::npos);
+  CHECK(std::count(env.err.begin(), env.err.end(), '\n') == 1);
+  CHECK(overridden.status == 0);
 }
