@@ -824,6 +824,7 @@ std::size_t System::memory_bytes() const {
        (sort_order_.capacity() + sort_new_.capacity()) * sizeof(int);
   for (const auto& t : thread_buf_) b += t.capacity() * sizeof(double);
   for (const auto& t : thread_mark_) b += t.capacity();
+  b += cross_.capacity();
   for (const auto& t : thread_touched_) b += t.capacity() * sizeof(int);
   for (const auto& t : thread_wall_rec_) b += t.capacity() * sizeof(WallRecord);
   for (const auto& t : thread_pair_rec_) b += t.capacity() * sizeof(PairRecord);
