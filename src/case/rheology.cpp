@@ -454,6 +454,13 @@ void resolve_bulk_rheology(CaseSpec& c) {
   const auto mu_s = (*bulk)["mu_s"].value<double>();
   const auto mu_2 = (*bulk)["mu_2"].value<double>();
   const auto i0 = (*bulk)["I_0"].value<double>();
+  // An entry pasted from a rheometry run whose mu(I) was not fitted (too few points, or no
+  // convergence) holds no parameters: say why rather than only that they are missing.
+  if ((*bulk)["mu_fit_ok"].value<bool>() == std::optional<bool>(false))
+    throw InputError(table.path, "particles.bulk.mu_fit_ok", "false",
+                     "the entry " + table.name + " has no mu(I) fit (" +
+                         (*bulk)["mu_fit_message"].value_or(std::string("no message")) +
+                         "): rerun screwflow rheometry with more --points");
   if (!mu_s || !mu_2 || !i0 || !(*mu_s > 0) || !(*mu_2 >= *mu_s) || !(*i0 > 0))
     throw InputError(table.path, "particles.bulk", table.name,
                      "needs numbers mu_s > 0, mu_2 >= mu_s and I_0 > 0");

@@ -520,6 +520,11 @@ void print_summary(const RheometryArgs& a, const CaseSpec& c, const rheometry::S
                    std::size_t cells) {
   if (a.no_bulk)
     std::cout << c.name << ": simple-shear cells not run (--no-bulk)\n";
+  else if (!s.mu.ok)
+    std::cout << fmt::format(
+        "{}: mu(I) {}; phi_0 = {:.4f} +- {:.4f}, phi slope {:.4g} +- {:.2g}\n", c.name,
+        s.mu.message.rfind("not fitted", 0) == 0 ? s.mu.message : "fit failed: " + s.mu.message,
+        s.phi.value[0], s.phi.se[0], s.phi.value[1], s.phi.se[1]);
   else
     std::cout << fmt::format(
         "{}: mu_s = {:.4f} +- {:.4f}, mu_2 = {:.4f} +- {:.4f}, I_0 = {:.4g} +- {:.2g} (chi2 {:.3g} "
@@ -607,7 +612,10 @@ void add_rheometry_command(CLI::App& app) {
       ->type_name("DIR");
   sub->add_option("--replicas", a->replicas, "Independent random packings per point (default 2)")
       ->type_name("N");
-  sub->add_option("--points", a->points, "Inertial numbers of the simple-shear points")
+  sub->add_option("--points", a->points,
+                  "Inertial numbers of the simple-shear points; the mu(I) fit needs at least 4 "
+                  "distinct ones (with fewer the points are measured and written, and "
+                  "rheology.toml has mu_fit_ok = false and no mu_s, mu_2, I_0)")
       ->delimiter(',')
       ->type_name("I1,I2,...");
   sub->add_option("--wall-points", a->wall_points,

@@ -1,6 +1,7 @@
 // Weighted least-squares fits of mu(I) and phi(I) (see rheometry.hpp), on Eigen.
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -51,6 +52,20 @@ Fit fit_mu_of_i(const std::vector<Point>& pts) {
   f.value.assign(3, 0.0);
   f.se.assign(3, 0.0);
   if (!usable(pts, f, 3)) return f;
+  {
+    std::vector<double> is;
+    for (const Point& q : pts) is.push_back(q.inertial_number);
+    std::sort(is.begin(), is.end());
+    const auto distinct = std::unique(is.begin(), is.end()) - is.begin();
+    if (distinct < kMinMuFitPoints) {
+      f.message = "not fitted: " + std::to_string(distinct) +
+                  " distinct inertial number(s); the mu(I) fit of mu_s, mu_2 and I_0 needs at "
+                  "least " +
+                  std::to_string(kMinMuFitPoints) +
+                  " (three parameters and one degree of freedom): give more --points";
+      return f;
+    }
+  }
   // Start: mu_s the smallest value, mu_2 - mu_s 0.3 above the largest, I_0 0.3 (Jop et al. 2006).
   double lo = pts[0].value, hi = pts[0].value;
   for (const Point& q : pts) lo = std::min(lo, q.value), hi = std::max(hi, q.value);

@@ -348,9 +348,12 @@ std::string rheology_toml(const CaseSpec& c, const Protocol& p, const Summary& s
   } else {
     o << "[bulk]\n";
     const char* names[] = {"mu_s", "mu_2", "I_0"};
-    for (int q = 0; q < 3; ++q)
-      o << names[q] << " = " << g(s.mu.value[q]) << "\n"
-        << names[q] << "_se = " << g(s.mu.se[q]) << "\n";
+    if (s.mu.ok)
+      for (int q = 0; q < 3; ++q)
+        o << names[q] << " = " << g(s.mu.value[q]) << "\n"
+          << names[q] << "_se = " << g(s.mu.se[q]) << "\n";
+    else  // no numbers that a reader of the table could take for a fit
+      o << "# mu(I) not fitted (mu_fit_message): no mu_s, mu_2, I_0\n";
     fit_keys(o, "mu", s.mu);
     o << "phi_0 = " << g(s.phi.value[0]) << "\nphi_0_se = " << g(s.phi.se[0]) << "\n";
     o << "phi_slope = " << g(s.phi.value[1]) << "   # phi = phi_0 - phi_slope I\n";
@@ -453,13 +456,16 @@ std::string gnuplot_script(const Summary& s, const std::string& terminal, const 
   o << "EOD\n";
   o << "set multiplot layout 1,2\nset logscale x\nset format x '10^{%L}'\nset xlabel 'I'\n"
        "set key top left Left reverse\nset grid\n";
-  o << "mu_s = " << g(s.mu.value[0]) << "; mu_2 = " << g(s.mu.value[1])
-    << "; I_0 = " << g(s.mu.value[2]) << "\n";
+  if (s.mu.ok)
+    o << "mu_s = " << g(s.mu.value[0]) << "; mu_2 = " << g(s.mu.value[1])
+      << "; I_0 = " << g(s.mu.value[2]) << "\n";
   o << "phi_0 = " << g(s.phi.value[0]) << "; b = " << g(s.phi.value[1]) << "\n";
   o << "set ylabel 'mu = tau / P'\n";
-  o << "plot $bulk using 1:3:2:4 with xyerrorbars pt 7 title 'DEM (replica s.e.)', "
-       "mu_s + (mu_2 - mu_s) / (1 + I_0 / x) lw 2 title sprintf('fit: mu_s %.3f, mu_2 %.3f, I_0 "
-       "%.3g', mu_s, mu_2, I_0)\n";
+  o << "plot $bulk using 1:3:2:4 with xyerrorbars pt 7 title 'DEM (replica s.e.)'";
+  if (s.mu.ok)
+    o << ", mu_s + (mu_2 - mu_s) / (1 + I_0 / x) lw 2 title sprintf('fit: mu_s %.3f, mu_2 %.3f, "
+         "I_0 %.3g', mu_s, mu_2, I_0)";
+  o << "\n";
   o << "set ylabel 'solid fraction phi'\n";
   o << "plot $bulk using 1:5:2:6 with xyerrorbars pt 7 title 'DEM (replica s.e.)', "
        "phi_0 - b * x lw 2 title sprintf('fit: phi_0 %.4f, b %.3f', phi_0, b)\n";

@@ -257,3 +257,17 @@ TEST_CASE("TheShearedChannelNeedsAShaftAndABarrelWithFriction", "[io][rheology]"
   CHECK_NOTHROW(
       parse_case(kSheared, "x.toml", {"model.kinematics=rigid-plug", "friction.barrel=0"}));
 }
+
+// An entry pasted from a rheometry run with too few points has mu_fit_ok = false and no mu_s, mu_2,
+// I_0: the refusal names mu_fit_ok and carries the fit's message.
+TEST_CASE("AnEntryWithoutAMuOfIFitIsBadInputNamingWhy", "[io][rheology][hostile]") {
+  std::string table = kTable;
+  const std::string fitted = "mu_s = 0.36\nmu_2 = 0.8\nI_0 = 0.5\n";
+  table.replace(table.find(fitted), fitted.size(),
+                "mu_fit_ok = false\nmu_fit_message = \"not fitted: 3 distinct inertial "
+                "number(s)\"\n");
+  const TableDir t(table);
+  CHECK_THROWS_WITH(parse_case(kSheared, "x.toml"), Catch::Contains("mu_fit_ok = false") &&
+                                                        Catch::Contains("not fitted: 3") &&
+                                                        Catch::Contains("test-set"));
+}

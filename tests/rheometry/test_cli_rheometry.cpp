@@ -13,9 +13,10 @@ using namespace screwflow::testing;
 
 namespace {
 const std::string kCase = source_path("tests/dem/data/small.toml");
-// Tiny, soft and short: three points, one replica, 100 particles.
+// Tiny, soft and short: four points (the fewest the mu(I) fit takes), one replica, 100 particles.
 const std::string kQuick =
-    " --replicas 1 --points 0.02,0.05,0.1 --wall-points 0.05 --particles 100 --wall-particles 120"
+    " --replicas 1 --points 0.02,0.05,0.1,0.2 --wall-points 0.05 --particles 100 --wall-particles "
+    "120"
     " --pressure 428 --transient-strain 0.5 --average-strain 0.5 --quiet";
 }  // namespace
 
@@ -31,7 +32,7 @@ TEST_CASE("screwflow rheometry writes rheology.toml, points.csv and the plot", "
                           "particle_friction = 0.5", "commit = ", "screwflow_version = "})
     CHECK(toml.find(key) != std::string::npos);
   const auto rows = rheometry::parse_csv(slurp((dir / "points.csv").string()), "points.csv");
-  CHECK(rows.size() == 4);  // 3 bulk + 1 barrel (shaft and flight are frictionless)
+  CHECK(rows.size() == 5);  // 4 bulk + 1 barrel (shaft and flight are frictionless)
   CHECK(std::filesystem::file_size(dir / "rheology.png") > 1000);
   std::filesystem::remove_all(dir);
 }
@@ -42,12 +43,12 @@ TEST_CASE("screwflow rheometry --resume skips the finished rows", "[rheometry][c
           0);
   const std::string before = slurp((dir / "points.csv").string());
   const CliRun r = run_cli("rheometry " + kCase + " --out " + dir.string() + kQuick +
-                           " --no-wall --resume --points 0.02,0.05,0.1,0.2");
+                           " --no-wall --resume --points 0.02,0.05,0.1,0.2,0.3");
   INFO(r.err);
   REQUIRE(r.status == 0);
   const std::string after = slurp((dir / "points.csv").string());
-  CHECK(after.substr(0, before.size()) == before);  // the three old rows, untouched
-  CHECK(rheometry::parse_csv(after, "points.csv").size() == 4);
+  CHECK(after.substr(0, before.size()) == before);  // the four old rows, untouched
+  CHECK(rheometry::parse_csv(after, "points.csv").size() == 5);
   // Rows measured at another normal stress are not mixed with new ones.
   std::string at_1000 = kQuick;
   at_1000.replace(at_1000.find("--pressure 428"), 14, "--pressure 1000");
@@ -124,5 +125,28 @@ TEST_CASE("screwflow rheometry --wall-lateral-ratios writes the lateral series",
     held += w.lateral == rheometry::Lateral::transverse;
   }
   CHECK(held == 2);
+  std::filesystem::remove_all(dir);
+}
+
+// Three points: measured and written, but rheology.toml holds no mu_s, mu_2, I_0 (mu_fit_ok =
+// false and a message saying four are needed), stdout says so, and the status is 0 (the points
+// asked for were measured).
+TEST_CASE("screwflow rheometry with fewer than four points writes no mu(I) fit",
+          "[rheometry][cli][hostile]") {
+  const auto dir = scratch_dir("rheometry_three");
+  std::string three = kQuick;
+  three.replace(three.find("0.02,0.05,0.1,0.2"), 17, "0.02,0.05,0.1");
+  const CliRun r = run_cli("rheometry " + kCase + " --out " + dir.string() + three + " --no-wall");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("mu(I) not fitted: 3 distinct inertial number(s)") != std::string::npos);
+  CHECK(r.out.find("mu_s = ") == std::string::npos);
+  const std::string toml = slurp((dir / "rheology.toml").string());
+  CHECK(toml.find("mu_fit_ok = false") != std::string::npos);
+  CHECK(toml.find("needs at least 4") != std::string::npos);
+  CHECK(toml.find("\nmu_s = ") == std::string::npos);
+  CHECK(toml.find("\nI_0 = ") == std::string::npos);
+  CHECK(toml.find("phi_0 = ") != std::string::npos);
+  CHECK(toml.find("points_mu = [") != std::string::npos);
   std::filesystem::remove_all(dir);
 }

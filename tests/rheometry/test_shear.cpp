@@ -138,6 +138,29 @@ TEST_CASE("The mu(I) fit recovers known parameters and their errors", "[rheometr
   CHECK_FALSE(bad.message.empty());
 }
 
+// Three points for three parameters: the curve passes through each (chi2 0, dof 0) and the
+// standard errors mean nothing; such a "fit" was written as one. Now fewer than kMinMuFitPoints
+// distinct inertial numbers is not fitted, with a status saying how many are needed; a point
+// repeated does not count twice.
+TEST_CASE("The mu(I) fit needs four distinct inertial numbers", "[rheometry][hostile]") {
+  const auto mu = [](double i) { return 0.38 + 0.26 / (1 + 0.28 / i); };
+  std::vector<Point> three = {
+      {0.01, mu(0.01), 0.005}, {0.03, mu(0.03), 0.005}, {0.1, mu(0.1), 0.005}};
+  const Fit f3 = fit_mu_of_i(three);
+  CHECK_FALSE(f3.ok);
+  CHECK(f3.message.find("not fitted") != std::string::npos);
+  CHECK(f3.message.find("needs at least 4") != std::string::npos);
+  std::vector<Point> repeated = three;
+  repeated.push_back(three[1]);
+  CHECK_FALSE(fit_mu_of_i(repeated).ok);
+  std::vector<Point> four = three;
+  four.push_back({0.3, mu(0.3), 0.005});
+  const Fit f4 = fit_mu_of_i(four);
+  REQUIRE(f4.ok);
+  CHECK(f4.dof == 1);
+  CHECK(f4.value[0] == Approx(0.38).epsilon(1e-5));
+}
+
 TEST_CASE("A cell whose strain would take more steps than a count can hold fails at once",
           "[rheometry]") {
   // 1e300 units of strain at a finite rate: the step count would overflow a 64-bit integer.

@@ -151,7 +151,11 @@ CellResult run_wall_point(const CaseSpec& c, const CellOptions& o);
 // mu(I) = mu_s + (mu_2 - mu_s) / (1 + I_0 / I) (GDR MiDi 2004; Jop, Forterre and Pouliquen 2006),
 // weighted least squares (weights 1 / se^2) by Levenberg-Marquardt on Eigen, parameters mu_s,
 // mu_2 - mu_s and ln I_0. Standard errors from the covariance (J^T W J)^-1 at the optimum; chi2 =
-// sum ((mu_i - fit) / se_i)^2 over dof = n - 3.
+// sum ((mu_i - fit) / se_i)^2 over dof = n - 3. It needs kMinMuFitPoints distinct inertial numbers
+// (three parameters and at least one degree of freedom: with three the curve passes through every
+// point, chi2 = 0 and the standard errors mean nothing); with fewer it is not fitted (ok false, a
+// message saying so, no values) and rheology.toml holds no mu_s, mu_2, I_0.
+inline constexpr int kMinMuFitPoints = 4;
 struct Fit {
   bool ok = false;
   std::string message;
