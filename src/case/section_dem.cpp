@@ -15,9 +15,12 @@ void read_dem_section(Section& s, DemOptions& d) {
       s.fail("size_distribution", "[]", "must have at least one [diameter / d_p, fraction] pair");
     double total = 0;
     for (const auto& [dia, frac] : *dist) {
-      if (!(dia > 0) || !(frac >= 0))
+      // A ratio of 1e300 (or 1e-300) made the fill's particle count 0 (or inf) and was blamed on
+      // dem.solid_fraction_target (or dem.particle_diameter).
+      if (!(dia >= 0.1 && dia <= 10) || !(frac >= 0 && frac <= 1))
         s.fail("size_distribution", "[" + format_number(dia) + ", " + format_number(frac) + "]",
-               "needs diameter ratios > 0 and number fractions >= 0");
+               "needs diameter ratios (diameter / particle_diameter) in [0.1, 10] and number "
+               "fractions in [0, 1]");
       total += frac;
     }
     if (std::abs(total - 1.0) > 1e-6)
@@ -36,7 +39,10 @@ void read_dem_section(Section& s, DemOptions& d) {
     s.require_positive("normal_stiffness_mg_over_d", *d.normal_stiffness_mg_over_d);
   d.tangential_stiffness_ratio =
       s.number_or("tangential_stiffness_ratio", d.tangential_stiffness_ratio);
-  s.require_non_negative("tangential_stiffness_ratio", d.tangential_stiffness_ratio);
+  // The time step is set by the normal contact; a tangential spring or dashpot stiffer than the
+  // normal one (1e308 was accepted) makes the integration unstable.
+  s.require_range("tangential_stiffness_ratio", d.tangential_stiffness_ratio, 0.0, 1.0, false,
+                  false);
   d.normal_damping_n_s_m = s.opt_number("normal_damping");
   d.restitution = s.opt_number("restitution");
   if (d.normal_damping_n_s_m && d.restitution)
@@ -45,7 +51,7 @@ void read_dem_section(Section& s, DemOptions& d) {
   if (d.normal_damping_n_s_m) s.require_non_negative("normal_damping", *d.normal_damping_n_s_m);
   if (d.restitution) s.require_range("restitution", *d.restitution, 0.0, 1.0, true, false);
   d.tangential_damping_ratio = s.number_or("tangential_damping_ratio", d.tangential_damping_ratio);
-  s.require_non_negative("tangential_damping_ratio", d.tangential_damping_ratio);
+  s.require_range("tangential_damping_ratio", d.tangential_damping_ratio, 0.0, 1.0, false, false);
   d.particle_friction = s.number_or("particle_friction", d.particle_friction);
   s.require_non_negative("particle_friction", d.particle_friction);
   d.time_step_s = s.opt_number("time_step");

@@ -165,3 +165,26 @@ TEST_CASE("printable shows control characters as escapes and leaves the rest", "
   CHECK(printable("a\nb\tc\x7f") == "a\\nb\\tc\\x7f");
   CHECK(printable("pd3_mu0.3 \\ ok") == "pd3_mu0.3 \\ ok");
 }
+
+// [dem] ratios at the edges of the double range: a diameter ratio of 1e300 gave no particle at
+// all (blamed on dem.solid_fraction_target), 1e-300 an infinite count, and a tangential spring of
+// 1e308 k_n was accepted although the time step is the normal contact's.
+TEST_CASE("DemRatiosOutsideTheirRangeNameTheKey", "[io][hostile]") {
+  for (const char* set :
+       {"dem.size_distribution=[[1e300, 1.0]]", "dem.size_distribution=[[1e-300, 1.0]]",
+        "dem.size_distribution=[[1.0, 2.0], [1.1, -1.0]]", "dem.tangential_stiffness_ratio=1e308",
+        "dem.tangential_stiffness_ratio=1.5", "dem.tangential_damping_ratio=1e308"}) {
+    INFO(set);
+    const InputError e = error_of(kGood, {set});
+    const std::string s = set;
+    CHECK(e.key() == s.substr(0, s.find('=')));
+    CHECK((e.rule().find("[0.1, 10]") != std::string::npos ||
+           e.rule().find("[0, 1]") != std::string::npos));
+  }
+  const CaseSpec c =
+      parse_case(kGood, "x.toml",
+                 {"dem.size_distribution=[[0.1, 0.5], [10, 0.5]]",
+                  "dem.tangential_stiffness_ratio=1", "dem.tangential_damping_ratio=0"});
+  CHECK(c.dem.size_distribution.size() == 2);
+  CHECK(c.dem.tangential_stiffness_ratio == 1);
+}
