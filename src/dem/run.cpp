@@ -90,6 +90,17 @@ Schedule make_schedule(const CaseSpec& c, const ContactParameters& k, double ome
   sch.sample_every = std::max(1LL, sch.steps_per_turn / 200);
   sch.samples = sch.average / sch.sample_every;
   sch.blocks = std::max(2, static_cast<int>(std::lround(4.0 * c.dem.turns_average)));
+  // A turn of fewer than 200 steps has fewer samples than the 1/200-turn rule gives: a screw too
+  // fast for the time step (1e308 rad/s turned it in one step) is named as such, not the turns.
+  if (sch.samples < sch.blocks && sch.steps_per_turn < 200)
+    throw InputError(c.source, "operation.speed", num(omega) + " rad/s",
+                     "turns the screw in " + std::to_string(sch.steps_per_turn) +
+                         " time step(s) of " + num(k.time_step_s) + " s, which gives " +
+                         std::to_string(sch.samples) +
+                         " sample(s) over dem.turns_average = " + num(c.dem.turns_average) +
+                         " turns; at least " + std::to_string(sch.blocks) +
+                         " are needed for an error estimate: a slower screw, a shorter time "
+                         "step or more turns");
   if (sch.samples < sch.blocks)
     throw InputError(c.source, "dem.turns_average", num(c.dem.turns_average),
                      "gives " + std::to_string(sch.samples) + " sample(s) (one every 1/200 turn, " +

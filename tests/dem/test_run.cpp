@@ -282,3 +282,20 @@ TEST_CASE("A huge finite geometry or gravity is refused naming its key", "[dem][
     CHECK_THROWS_WITH(run_dem(c, RunOptions{}), Catch::Contains("dem.gravity_acceleration"));
   }
 }
+
+// A screw so fast that a turn takes a step or two, too few for the error blocks: the speed is named
+// (1e308 rad/s was blamed on dem.turns_average).
+TEST_CASE("A screw too fast for the time step is refused naming the speed", "[dem][run][hostile]") {
+  RunOptions dry;
+  dry.on_plan = [](const RunPlan&) { return false; };
+  for (double omega : {1e308, 1e5}) {
+    INFO(omega);
+    CaseSpec c = small_case();
+    c.operation.speed_rad_s = omega;
+    CHECK_THROWS_WITH(run_dem(c, dry),
+                      Catch::Contains("operation.speed") && Catch::Contains("time step(s)"));
+  }
+  CaseSpec c = small_case();
+  c.operation.speed_rad_s = 600;  // 4551 steps a turn at 30 rad/s: some 228 at 600
+  CHECK_NOTHROW(run_dem(c, dry));
+}
