@@ -113,6 +113,16 @@ void check_options(const RheometryArgs& a) {
     if (!(i > 0 && i <= 1)) bad(fmt::format("--points: {} must be in (0, 1]", i));
   for (double i : a.wall_points)
     if (!(i > 0 && i <= 1)) bad(fmt::format("--wall-points: {} must be in (0, 1]", i));
+  // A point given twice ran its cells twice and counted once in the fits (0.1,0.1,0.1,0.1 ran four
+  // cells for one inertial number); replicas are --replicas.
+  for (const auto* list : {&a.points, &a.wall_points}) {
+    std::vector<double> sorted = *list;
+    std::sort(sorted.begin(), sorted.end());
+    const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+    if (twice != sorted.end())
+      bad(fmt::format("{}: {} is given twice (more cells at one inertial number are --replicas)",
+                      list == &a.points ? "--points" : "--wall-points", *twice));
+  }
   if (!(a.pressure >= 0 && std::isfinite(a.pressure)))
     bad(fmt::format("--pressure = {}: must be a finite number >= 0", a.pressure));
   for (double kr : a.lateral_ratios)
@@ -522,9 +532,11 @@ void print_summary(const RheometryArgs& a, const CaseSpec& c, const rheometry::S
     std::cout << c.name << ": simple-shear cells not run (--no-bulk)\n";
   else if (!s.mu.ok)
     std::cout << fmt::format(
-        "{}: mu(I) {}; phi_0 = {:.4f} +- {:.4f}, phi slope {:.4g} +- {:.2g}\n", c.name,
+        "{}: mu(I) {}; {}\n", c.name,
         s.mu.message.rfind("not fitted", 0) == 0 ? s.mu.message : "fit failed: " + s.mu.message,
-        s.phi.value[0], s.phi.se[0], s.phi.value[1], s.phi.se[1]);
+        s.phi.ok ? fmt::format("phi_0 = {:.4f} +- {:.4f}, phi slope {:.4g} +- {:.2g}",
+                               s.phi.value[0], s.phi.se[0], s.phi.value[1], s.phi.se[1])
+                 : "phi(I) not fitted: " + s.phi.message);
   else
     std::cout << fmt::format(
         "{}: mu_s = {:.4f} +- {:.4f}, mu_2 = {:.4f} +- {:.4f}, I_0 = {:.4g} +- {:.2g} (chi2 {:.3g} "

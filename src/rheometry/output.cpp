@@ -355,9 +355,13 @@ std::string rheology_toml(const CaseSpec& c, const Protocol& p, const Summary& s
     else  // no numbers that a reader of the table could take for a fit
       o << "# mu(I) not fitted (mu_fit_message): no mu_s, mu_2, I_0\n";
     fit_keys(o, "mu", s.mu);
-    o << "phi_0 = " << g(s.phi.value[0]) << "\nphi_0_se = " << g(s.phi.se[0]) << "\n";
-    o << "phi_slope = " << g(s.phi.value[1]) << "   # phi = phi_0 - phi_slope I\n";
-    o << "phi_slope_se = " << g(s.phi.se[1]) << "\n";
+    if (s.phi.ok) {
+      o << "phi_0 = " << g(s.phi.value[0]) << "\nphi_0_se = " << g(s.phi.se[0]) << "\n";
+      o << "phi_slope = " << g(s.phi.value[1]) << "   # phi = phi_0 - phi_slope I\n";
+      o << "phi_slope_se = " << g(s.phi.se[1]) << "\n";
+    } else {
+      o << "# phi(I) not fitted (phi_fit_message): no phi_0, phi_slope\n";
+    }
     fit_keys(o, "phi", s.phi);
     o << "points_I = [";
     for (std::size_t q = 0; q < s.bulk.size(); ++q)
@@ -459,7 +463,7 @@ std::string gnuplot_script(const Summary& s, const std::string& terminal, const 
   if (s.mu.ok)
     o << "mu_s = " << g(s.mu.value[0]) << "; mu_2 = " << g(s.mu.value[1])
       << "; I_0 = " << g(s.mu.value[2]) << "\n";
-  o << "phi_0 = " << g(s.phi.value[0]) << "; b = " << g(s.phi.value[1]) << "\n";
+  if (s.phi.ok) o << "phi_0 = " << g(s.phi.value[0]) << "; b = " << g(s.phi.value[1]) << "\n";
   o << "set ylabel 'mu = tau / P'\n";
   o << "plot $bulk using 1:3:2:4 with xyerrorbars pt 7 title 'DEM (replica s.e.)'";
   if (s.mu.ok)
@@ -467,8 +471,9 @@ std::string gnuplot_script(const Summary& s, const std::string& terminal, const 
          "I_0 %.3g', mu_s, mu_2, I_0)";
   o << "\n";
   o << "set ylabel 'solid fraction phi'\n";
-  o << "plot $bulk using 1:5:2:6 with xyerrorbars pt 7 title 'DEM (replica s.e.)', "
-       "phi_0 - b * x lw 2 title sprintf('fit: phi_0 %.4f, b %.3f', phi_0, b)\n";
+  o << "plot $bulk using 1:5:2:6 with xyerrorbars pt 7 title 'DEM (replica s.e.)'";
+  if (s.phi.ok) o << ", phi_0 - b * x lw 2 title sprintf('fit: phi_0 %.4f, b %.3f', phi_0, b)";
+  o << "\n";
   o << "unset multiplot\n";
   return o.str();
 }

@@ -42,8 +42,9 @@ TEST_CASE("screwflow rheometry --resume skips the finished rows", "[rheometry][c
   REQUIRE(run_cli("rheometry " + kCase + " --out " + dir.string() + kQuick + " --no-wall").status ==
           0);
   const std::string before = slurp((dir / "points.csv").string());
+  // A fifth point (a repeated --points adds to the list: 0.3 alone is the new one).
   const CliRun r = run_cli("rheometry " + kCase + " --out " + dir.string() + kQuick +
-                           " --no-wall --resume --points 0.02,0.05,0.1,0.2,0.3");
+                           " --no-wall --resume --points 0.3");
   INFO(r.err);
   REQUIRE(r.status == 0);
   const std::string after = slurp((dir / "points.csv").string());
@@ -148,5 +149,34 @@ TEST_CASE("screwflow rheometry with fewer than four points writes no mu(I) fit",
   CHECK(toml.find("\nI_0 = ") == std::string::npos);
   CHECK(toml.find("phi_0 = ") != std::string::npos);
   CHECK(toml.find("points_mu = [") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// An inertial number given twice ran its cells twice and counted once in the fits; one point
+// alone has no phi(I) line either, and none is written (phi_0 = 0 +- 0 was printed).
+TEST_CASE("screwflow rheometry refuses a point given twice and writes no fit of one point",
+          "[rheometry][cli][hostile]") {
+  const auto dir = scratch_dir("rheometry_twice");
+  for (const char* twice : {" --points 0.1,0.05,0.1", " --wall-points 0.05,0.05"}) {
+    std::string args = kQuick;
+    if (std::string(twice).find("--wall") != std::string::npos)
+      args.replace(args.find(" --wall-points 0.05"), 19, twice);
+    else
+      args.replace(args.find(" --points 0.02,0.05,0.1,0.2"), 27, twice);
+    const CliRun r = run_cli("rheometry " + kCase + " --out " + dir.string() + args);
+    INFO(twice << ": " << r.err);
+    CHECK(r.status == 2);
+    CHECK(r.err.find("is given twice") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(dir / "points.csv"));
+  }
+  std::string one = kQuick;
+  one.replace(one.find(" --points 0.02,0.05,0.1,0.2"), 27, " --points 0.1");
+  const CliRun r = run_cli("rheometry " + kCase + " --out " + dir.string() + one + " --no-wall");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("phi(I) not fitted") != std::string::npos);
+  const std::string toml = slurp((dir / "rheology.toml").string());
+  CHECK(toml.find("phi_fit_ok = false") != std::string::npos);
+  CHECK(toml.find("\nphi_0 = ") == std::string::npos);
   std::filesystem::remove_all(dir);
 }
