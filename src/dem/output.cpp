@@ -215,48 +215,59 @@ DemSummary read_dem_summary(const std::string& dir) {
   auto optional_count = [&](const char* key, double lo, double hi) -> long long {
     return j.contains(key) ? count(j, key, lo, hi) : 0;
   };
+  // A number in [lo, hi]: bounds far outside any run, so that the sums and ratios validate and
+  // the replicas make of them stay finite (scaled_axial_velocity = -1e308 was printed as -inf).
+  auto within = [&](const json& o, const char* key, double lo, double hi) {
+    const double x = number(o, key);
+    if (!(x >= lo && x <= hi))
+      bad(key, fmt::format("{}", x), fmt::format("must be in [{}, {}]", lo, hi));
+    return x;
+  };
+  constexpr double kBig = 1e100;  // pressures (Pa) and moments: products of two stay finite
   DemSummary s;
   try {
     s.name = j.value("name", "");
     s.producer = j.value("producer", "");
     s.status = j.value("status", "completed");
     s.message = j.value("message", "");
-    s.pitch_ratio = number(j, "pitch_ratio");
+    s.pitch_ratio = within(j, "pitch_ratio", 0, 1e3);
     const json& fr = get(j, "friction");
-    s.friction.barrel = number(fr, "barrel");
-    s.friction.shaft = number(fr, "shaft");
-    s.friction.flight = number(fr, "flight");
+    s.friction.barrel = within(fr, "barrel", 0, 1e3);
+    s.friction.shaft = within(fr, "shaft", 0, 1e3);
+    s.friction.flight = within(fr, "flight", 0, 1e3);
     s.particle_friction = j.value("particle_friction", 0.0);
     s.gravity = j.value("gravity", false);
-    s.speed_rad_s = number(j, "speed_rad_s");
+    s.speed_rad_s = within(j, "speed_rad_s", 0, 1e6);
     if (j.contains("seed") && !j["seed"].is_number_unsigned())
       bad("seed", one_line(j["seed"].dump()).substr(0, 80), "must be a whole number >= 0");
     s.seed = j.value("seed", 0ull);
     s.particles = count(j, "particles", 0, 1e15);
     s.steps = count(j, "steps", 0, 1e18);
-    s.time_step_s = number(j, "time_step_s");
-    s.scaled_axial_velocity = number(j, "scaled_axial_velocity");
-    s.scaled_axial_velocity_stderr = number(j, "scaled_axial_velocity_stderr");
+    s.time_step_s = within(j, "time_step_s", 0, 1e3);
+    s.scaled_axial_velocity = within(j, "scaled_axial_velocity", -1e3, 1e3);
+    s.scaled_axial_velocity_stderr = within(j, "scaled_axial_velocity_stderr", 0, 1e3);
     if (j.contains("scaled_axial_velocity_blocks") && j["scaled_axial_velocity_blocks"].is_array())
       s.scaled_axial_velocity_blocks = j["scaled_axial_velocity_blocks"].get<std::vector<double>>();
     s.predicted_frictionless_scaled_axial_velocity =
         j.value("predicted_frictionless_scaled_axial_velocity", 0.0);
-    s.phi_b_deg = number(j, "phi_b_deg");
-    s.solid_fraction = number(j, "solid_fraction");
+    s.phi_b_deg = within(j, "phi_b_deg", -360, 360);
+    s.solid_fraction = within(j, "solid_fraction", 0, 1);
     const json& m = get(j, "moments");
     PressureMoments& pm = s.moments;
-    pm.pb0 = number(m, "pb0"), pm.pb1 = number(m, "pb1");
-    pm.ps0 = number(m, "ps0"), pm.ps1 = number(m, "ps1");
-    pm.plw0 = number(m, "plw0"), pm.plw1 = number(m, "plw1"), pm.plw2 = number(m, "plw2");
-    pm.ptw0 = number(m, "ptw0"), pm.ptw1 = number(m, "ptw1"), pm.ptw2 = number(m, "ptw2");
-    pm.pbar = number(m, "pbar");
-    s.mean_barrel_pressure_pa = number(j, "mean_barrel_pressure_pa");
+    pm.pb0 = within(m, "pb0", -kBig, kBig), pm.pb1 = within(m, "pb1", -kBig, kBig);
+    pm.ps0 = within(m, "ps0", -kBig, kBig), pm.ps1 = within(m, "ps1", -kBig, kBig);
+    pm.plw0 = within(m, "plw0", -kBig, kBig), pm.plw1 = within(m, "plw1", -kBig, kBig),
+    pm.plw2 = within(m, "plw2", -kBig, kBig);
+    pm.ptw0 = within(m, "ptw0", -kBig, kBig), pm.ptw1 = within(m, "ptw1", -kBig, kBig),
+    pm.ptw2 = within(m, "ptw2", -kBig, kBig);
+    pm.pbar = within(m, "pbar", -kBig, kBig);
+    s.mean_barrel_pressure_pa = within(j, "mean_barrel_pressure_pa", -kBig, kBig);
     s.mean_pressure_pa = j.value("mean_pressure_pa", 0.0);
     const json& mf = get(j, "mobilised_friction");
-    s.mobilised_friction.barrel = number(mf, "barrel");
-    s.mobilised_friction.shaft = number(mf, "shaft");
-    s.mobilised_friction.leading = number(mf, "leading");
-    s.mobilised_friction.trailing = number(mf, "trailing");
+    s.mobilised_friction.barrel = within(mf, "barrel", -1e3, 1e3);
+    s.mobilised_friction.shaft = within(mf, "shaft", -1e3, 1e3);
+    s.mobilised_friction.leading = within(mf, "leading", -1e3, 1e3);
+    s.mobilised_friction.trailing = within(mf, "trailing", -1e3, 1e3);
     s.samples = optional_count("samples", 0, 1e18);
     s.particle_steps_per_second = number(j, "particle_steps_per_second");
     s.threads = static_cast<int>(count(j, "threads", 0, 1e6));

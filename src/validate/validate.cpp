@@ -193,6 +193,8 @@ ValidationReport validate_campaign(const std::string& directory) {
     l.spec = load_case((d / "case.toml").string());
     try {
       l.dem = dem::read_dem_summary(d.string());
+    } catch (const InputError&) {
+      throw;  // names the file, the key and the rule already
     } catch (const std::exception& e) {
       throw InputError((d / "summary.json").string(), "(file)", "", e.what());
     }

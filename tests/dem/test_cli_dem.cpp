@@ -319,3 +319,35 @@ TEST_CASE("read_dem_summary refuses trailing NULs, trailing junk and absurd coun
   std::ofstream(path, std::ios::binary | std::ios::trunc) << good << "\n  \n";
   CHECK(dem::read_dem_summary(dir).particles == 12);
 }
+
+// Finite numbers far outside any run (V_a/(omega r_b) = -1e308 was printed by validate as a ratio of
+// -inf, a moment of 1e308 overflowed its residual) are refused naming the key and the range.
+TEST_CASE("read_dem_summary refuses numbers outside any run's range", "[dem][output][hostile]") {
+  TempDir tmp("dem_summary_range");
+  const std::string dir = tmp.path.string();
+  dem::DemResult r;
+  r.summary.speed_rad_s = 20;
+  r.summary.scaled_axial_velocity = 0.3;
+  dem::write_dem_outputs(r, dir);
+  const std::string path = dir + "/summary.json";
+  const std::string good = slurp(path);
+  REQUIRE(dem::read_dem_summary(dir).speed_rad_s == 20);
+  for (const auto& [key, value] :
+       {std::pair<std::string, std::string>{"scaled_axial_velocity", "-1e308"},
+        {"scaled_axial_velocity_stderr", "-1"},
+        {"speed_rad_s", "1e308"},
+        {"solid_fraction", "2"},
+        {"phi_b_deg", "1e5"},
+        {"pb0", "1e308"},
+        {"barrel", "-5"}}) {
+    const auto at = good.find("\"" + key + "\":");
+    REQUIRE(at != std::string::npos);
+    const auto begin = good.find(':', at) + 1;
+    const auto end = good.find_first_of(",\n}", begin);
+    std::ofstream(path, std::ios::binary | std::ios::trunc)
+        << good.substr(0, begin) + " " + value + good.substr(end);
+    INFO(key << " = " << value);
+    CHECK_THROWS_WITH(dem::read_dem_summary(dir), Catch::Contains(path) && Catch::Contains(key) &&
+                                                      Catch::Contains("must be in"));
+  }
+}
