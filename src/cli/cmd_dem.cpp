@@ -157,7 +157,15 @@ void remove_run_files(const std::string& dir) {
 // Refuses (UsageError) a directory holding another run's files (or a replica set's), unless force
 // (then they are removed) or resuming from that very directory.
 void claim_output_directory(const DemArgs& a) {
-  const bool resume_here = !a.resume.empty() && same_directory(a.resume, a.out);
+  // --resume names the checkpoint's directory or the checkpoint file itself (RunOptions): both
+  // continue the run in --out (--resume DIR/checkpoint.bin was refused as another run's results).
+  const bool resume_here =
+      !a.resume.empty() && (same_directory(a.resume, a.out) ||
+                            (!fs::is_directory(a.resume) &&
+                             same_directory(fs::path(a.resume).parent_path().empty()
+                                                ? std::string(".")
+                                                : fs::path(a.resume).parent_path().string(),
+                                            a.out)));
   std::vector<std::string> found;
   for (const char* f : kRunFiles)
     if (fs::exists(fs::symlink_status(a.out + "/" + f))) found.push_back(f);

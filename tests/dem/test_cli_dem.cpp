@@ -351,3 +351,17 @@ TEST_CASE("read_dem_summary refuses numbers outside any run's range", "[dem][out
                                                       Catch::Contains("must be in"));
   }
 }
+
+// --resume takes the checkpoint's directory or the file itself; the file in --out was refused as
+// "the results of another run".
+TEST_CASE("screwflow dem --resume DIR/checkpoint.bin continues the run in DIR", "[dem][cli]") {
+  TempDir tmp("dem_resume_file");
+  const std::string out = (tmp.path / "run").string();
+  REQUIRE(run_cli("dem " + kCase + " --out " + out + " --quiet --stop-after-steps 100").status ==
+          0);
+  const CliRun r = run_cli("dem " + kCase + " --out " + out + " --resume " + out +
+                           "/checkpoint.bin --quiet --stop-after-steps 200");
+  INFO(r.err);
+  CHECK(r.status == 0);
+  CHECK(r.err.find("stopped at step 200") != std::string::npos);
+}
