@@ -197,9 +197,11 @@ void Section::require_range(std::string_view key, double v, double lo, double hi
 void Section::finish() {
   if (!table_) return;
   for (const auto& [k, v] : *table_) {
-    const std::string key(k.str());
+    std::string key(k.str());
     if (known_.count(key)) continue;
     const std::string hint = closest_match(key, known_);
+    // An unknown key of 100000 characters made a message of that size: its start is enough.
+    if (key.size() > 80) key = key.substr(0, 60) + "... (" + std::to_string(key.size()) + " bytes)";
     fail(key, format_value(v),
          "is not a known key" +
              (hint.empty() ? std::string() : " (did you mean '" + full_key(hint) + "'?)"));

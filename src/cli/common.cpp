@@ -42,18 +42,29 @@ CaseSpec load_case_args(const CaseArgs& args) {
 // Messages: "screwflow: bad input: ..." for exit status 2 (the input or the command line is wrong),
 // "screwflow: error: ..." for exit status 1 (a computation failed, or an output could not be
 // written). One line each.
+namespace {
+// One line of at most 4000 bytes: a message that quotes a huge input (a key or a value of
+// megabytes) keeps its start and says how long it was.
+std::string short_line(const std::string& s) {
+  std::string line = one_line(s);
+  if (line.size() > 4000)
+    line = line.substr(0, 3000) + "... (" + std::to_string(line.size()) + " bytes)";
+  return line;
+}
+}  // namespace
+
 int guarded(const std::function<int()>& body) {
   try {
     check_openmp_threads();
     return body();
   } catch (const InputError& e) {
-    std::cerr << "screwflow: bad input: " << one_line(e.what()) << "\n";
+    std::cerr << "screwflow: bad input: " << short_line(e.what()) << "\n";
     return kExitBadInput;
   } catch (const UsageError& e) {
-    std::cerr << "screwflow: bad input: " << one_line(e.what()) << "\n";
+    std::cerr << "screwflow: bad input: " << short_line(e.what()) << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "screwflow: error: " << one_line(e.what()) << "\n";
+    std::cerr << "screwflow: error: " << short_line(e.what()) << "\n";
     return kExitFailed;
   }
 }

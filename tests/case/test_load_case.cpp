@@ -188,3 +188,12 @@ TEST_CASE("DemRatiosOutsideTheirRangeNameTheKey", "[io][hostile]") {
   CHECK(c.dem.size_distribution.size() == 2);
   CHECK(c.dem.tangential_stiffness_ratio == 1);
 }
+
+// An unknown key of 100000 characters was quoted whole (a 100 kB message line).
+TEST_CASE("AHugeUnknownKeyIsNamedByItsStart", "[io][hostile]") {
+  const std::string key(100000, 'k');
+  const InputError e = error_of(kGood, {"dem." + key + "=1"});
+  CHECK(e.key().find("kkkk") != std::string::npos);
+  CHECK(e.key().find("(100000 bytes)") != std::string::npos);
+  CHECK(std::string(e.what()).size() < 2000);
+}

@@ -1006,3 +1006,17 @@ TEST_CASE("ThreadCountsBeyondTheLimitAreBadInputBeforeOpenMpSeesThem", "[cli][ho
   CHECK(std::count(env.err.begin(), env.err.end(), '\n') == 1);
   CHECK(overridden.status == 0);
 }
+
+// A message quoting a huge input stays a line of at most some 4000 bytes.
+TEST_CASE("AHugeKeyOrValueGivesAShortMessage", "[cli][hostile]") {
+  const std::string big(100000, 'k');  // below the 128 kB of one argument
+  const CliRun r =
+      run_cli("solve " + source_path("cases/paper_pd1.toml") + " --set 'dem." + big + "=1'");
+  CHECK(r.status == 2);
+  CHECK(r.err.size() < 5000);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  const CliRun v =
+      run_cli("solve " + source_path("cases/paper_pd1.toml") + " --set 'name=\"" + big + "\"'");
+  CHECK(v.status == 2);
+  CHECK(v.err.size() < 5000);
+}
