@@ -330,11 +330,17 @@ struct ExportMeta {
 ExportMeta read_export_meta(const CaseSpec& c, const std::string& dir) {
   const std::string meta_path = dir + "/screwflow_export.json";
   nlohmann::json meta;
+  const std::string text = read_text(meta_path);
+  // nlohmann's lexer takes a NUL byte for the end of input: "{...}\0junk" would be read.
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    bad_run(meta_path, "(malformed)",
+            "holds a NUL byte at offset " + std::to_string(nul) + ": must be the exporter's JSON");
   try {
-    meta = nlohmann::json::parse(read_text(meta_path));
+    meta = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     bad_run(meta_path, "(malformed)", std::string("must be the exporter's JSON: ") + e.what());
   }
+  if (!meta.is_object()) bad_run(meta_path, "(malformed)", "must be the exporter's JSON object");
   if (meta.value("format", "") != "screwflow-liggghts-export 1")
     bad_run(meta_path, meta.value("format", "(none)"),
             "format must be screwflow-liggghts-export 1");
@@ -343,16 +349,32 @@ ExportMeta read_export_meta(const CaseSpec& c, const std::string& dir) {
                      "must be the case the deck was exported from ('" +
                          meta.value("case", std::string()) + "')");
   ExportMeta m;
-  try {
-    m.particles = meta.at("particles").get<long long>();
-    m.solid_fraction = meta.at("solid_fraction").get<double>();
-    m.time_step_s = meta.at("time_step_s").get<double>();
-    m.rotation_start_step = meta.at("rotation_start_step").get<long long>();
-    m.average_start_step = meta.at("average_start_step").get<long long>();
-    m.average_steps = meta.at("average_steps").get<long long>();
-  } catch (const nlohmann::json::exception& e) {
-    bad_run(meta_path, "(incomplete)", std::string("must be the exporter's JSON: ") + e.what());
-  }
+  // Numbers in the exporter's ranges: a count of 1e300 was cast to long long (undefined), a time
+  // step of 1e-320 s or a negative count made the angles and rates of the import meaningless.
+  const auto number = [&](const char* key, double lo, double hi) {
+    if (!meta.contains(key) || !meta[key].is_number())
+      bad_run(meta_path, key, "must be a number (the exporter's JSON)");
+    const double v = meta[key].get<double>();
+    if (!(v >= lo && v <= hi))
+      bad_run(meta_path, std::string(key) + " = " + fmt::format("{}", v),
+              fmt::format("must be in [{}, {}]", lo, hi));
+    return v;
+  };
+  const auto count = [&](const char* key) {
+    const double v = number(key, 0, 1e15);
+    if (v != std::floor(v))
+      bad_run(meta_path, std::string(key) + " = " + fmt::format("{}", v), "must be a whole number");
+    return static_cast<long long>(v);
+  };
+  m.particles = count("particles");
+  m.solid_fraction = number("solid_fraction", 0, 1);
+  m.time_step_s = number("time_step_s", 1e-15, 1);
+  m.rotation_start_step = count("rotation_start_step");
+  m.average_start_step = count("average_start_step");
+  m.average_steps = count("average_steps");
+  if (m.average_start_step < m.rotation_start_step)
+    bad_run(meta_path, "average_start_step = " + std::to_string(m.average_start_step),
+            "must not be before rotation_start_step = " + std::to_string(m.rotation_start_step));
   return m;
 }
 

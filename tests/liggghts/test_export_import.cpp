@@ -317,3 +317,35 @@ TEST_CASE("A dump with duplicate atom ids, bad rows or trailing junk is refused 
   refused("bad_id", a + "-2" + b.substr(1), "atom id");
   refused("frac_id", a + "2.5" + b.substr(1), "atom id");
 }
+
+// screwflow_export.json padded with NUL bytes (read as the object alone), counts that do not fit
+// a long long (cast undefined), a negative count or a subnormal time step were taken.
+TEST_CASE("An export record with junk or numbers out of range is refused",
+          "[liggghts][io][hostile]") {
+  const CaseSpec c = test_case();
+  const std::string a = "1 0.0005 0.0045 0 0.0025 0 0 0.1 0 0 0 -0.01 0 0 0 0 0 0 0 0 0 0 0\n";
+  const std::string b = "2 0.0005 0 0.0025 0.0025 0 0 0.3 0 0 0 0 0 0 0 0.02 0 0 0 0 0 0 0\n";
+  const std::string good = R"({"format": "screwflow-liggghts-export 1", "case": "lg-test",
+      "particles": 2, "solid_fraction": 0.1, "time_step_s": 1e-5, "rotation_start_step": 100,
+      "average_start_step": 200, "average_steps": 100, "free_volume_m3": 2.67e-7})";
+  int k = 0;
+  for (const auto& [text, rule] :
+       {std::pair<std::string, std::string>{good + std::string(3, '\0'), "NUL byte"},
+        {std::regex_replace(good, std::regex("\"particles\": 2"), "\"particles\": 1e300"),
+         "must be in"},
+        {std::regex_replace(good, std::regex("\"average_steps\": 100"), "\"average_steps\": -5"),
+         "must be in"},
+        {std::regex_replace(good, std::regex("1e-5"), "1e-320"), "time_step_s"},
+        {std::regex_replace(good, std::regex("\"particles\": 2"), "\"particles\": 2.5"),
+         "whole number"},
+        {std::regex_replace(good, std::regex("\"average_start_step\": 200"),
+                            "\"average_start_step\": 50"),
+         "rotation_start_step"},
+        {"[1, 2]", "JSON object"}}) {
+    INFO(rule);
+    const std::string dir = synthetic_run("meta" + std::to_string(k++), a + b);
+    std::ofstream(dir + "/screwflow_export.json", std::ios::binary | std::ios::trunc) << text;
+    CHECK_THROWS_WITH(import_liggghts(c, dir),
+                      Catch::Contains(dir + "/screwflow_export.json") && Catch::Contains(rule));
+  }
+}
