@@ -42,6 +42,17 @@ void validate_case(const CaseSpec& c) {
                      "phi_b is undetermined)");
   if (!(c.operation.speed_rad_s > 0) || !std::isfinite(c.operation.speed_rad_s))
     bad("operation.speed_rad_s", c.operation.speed_rad_s, "must be a finite number > 0");
+  // Finite sizes whose products are not: a barrel of 1e308 m has an infinite pitch volume
+  // pi r_b^2 p (m^3) and barrel speed omega r_b (m/s), which solve reported as a failed computation
+  // and the DEM as "-nan particles".
+  {
+    const double rb = g.barrel_radius_m;
+    const bool barrel = 2 * rb >= g.pitch_m;
+    if (!std::isfinite(kPi * rb * rb * g.pitch_m) || !std::isfinite(c.operation.speed_rad_s * rb))
+      bad(barrel ? "geometry.barrel_diameter" : "geometry.pitch", barrel ? 2 * rb : g.pitch_m,
+          "gives an infinite pitch volume pi r_b^2 p or barrel speed omega r_b: must give "
+          "finite ones");
+  }
   const auto& o = c.operation;
   if (o.inlet_head_m && !(*o.inlet_head_m > 0 && std::isfinite(*o.inlet_head_m)))
     bad("operation.inlet_head", *o.inlet_head_m, "must be a finite number > 0 (m)");

@@ -197,3 +197,15 @@ TEST_CASE("AHugeUnknownKeyIsNamedByItsStart", "[io][hostile]") {
   CHECK(e.key().find("(100000 bytes)") != std::string::npos);
   CHECK(std::string(e.what()).size() < 2000);
 }
+
+// A barrel of 1e308 m is a finite number whose pitch volume and barrel speed are not: solve
+// reported a non-finite result (exit 1) and the DEM "-nan particles"; now the case is refused.
+TEST_CASE("ASizeWhoseVolumeOrSpeedOverflowsIsBadInput", "[io][hostile]") {
+  CHECK(error_of(kGood, {"geometry.barrel_diameter=1e308", "geometry.pitch=0.076"}).key() ==
+        "geometry.barrel_diameter");
+  CHECK(error_of(kGood, {"geometry.pitch=1e308", "geometry.barrel_diameter=1e3"}).key() ==
+        "geometry.pitch");
+  CHECK(error_of(kGood, {"geometry.barrel_diameter=1e308", "geometry.pitch=0.076"})
+            .rule()
+            .find("infinite") != std::string::npos);
+}
