@@ -39,7 +39,8 @@ bool usable(const std::vector<Point>& pts, Fit& f, std::size_t need) {
       return false;
     }
   if (pts.size() < need) {
-    f.message = std::to_string(pts.size()) + " points for " + std::to_string(need) + " parameters";
+    f.message = "not fitted: " + std::to_string(pts.size()) + " point(s) for " +
+                std::to_string(need) + " parameters";
     return false;
   }
   return true;

@@ -726,7 +726,9 @@ TEST_CASE("RheometryStrainsStepCountsAndResumedRowsAreChecked", "[cli][hostile]"
                    "--wall-points");
   CHECK_FALSE(fs::exists(out));
   // A failed cell: exit 1 and a line that says so (there was none under --quiet).
-  CliRun r = run_cli("rheometry " + c + quick + " --set dem.tangential_stiffness_ratio=1e308");
+  // (A tangential spring of 1e308 k_n did it; that is bad input now.)
+  CliRun r = run_cli("rheometry " + c + quick +
+                     " --set dem.particle_friction=1e308 --set dem.time_step_fraction=0.5");
   INFO(r.err);
   CHECK(r.status == 1);
   CHECK(lines(r.err) == 1);
