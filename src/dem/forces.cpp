@@ -416,8 +416,8 @@ void System::add_thread_buffers(int tid, int T) {
 // per slot gravity, the walls (unless its margin excludes every wall contact; new margins where
 // tested) and (kick) the second half kick. Each slot's operations are its own, so the slots may
 // be closed in any order: which = outer closes only the slots no earlier part's list holds
-// (cross_, two parts: nothing of theirs is written by another thread's pairs), which = cross
-// the thread buffers and then the others.
+// (cross_, two parts: nothing of theirs is written by another thread's pairs), which = cross adds
+// the thread buffers and closes the others.
 void System::finish_forces(int tid, int T, bool kick, bool record, CloseSlots which) {
   const int i0 = range_[tid], i1 = range_[tid + 1];
   if (which != CloseSlots::outer) add_thread_buffers(tid, T);

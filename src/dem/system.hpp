@@ -25,7 +25,9 @@
 // sum of two is the same either way round). A step runs its parts either on a team of threads-1
 // workers made by the System (std::thread), one dispatch per step with two barriers and the
 // closing one (three more on a rebuild, one per phase of the list build, and a fourth when the
-// list's arrays change size), or all on the calling
+// list's arrays change size; with two threads, on a step that neither rebuilds nor records, no
+// barrier after the pairs: thread 1 closes the slots part 0's list does not hold first and then
+// waits for thread 0's pairs), or all on the calling
 // thread, part after part, when timing shows the team to be slower (another process busy on a
 // core: TeamChooser). Waiting
 // threads spin for some tens of microseconds and then sleep (a condition variable), so that a
