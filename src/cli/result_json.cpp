@@ -131,7 +131,8 @@ nlohmann::json result_json(const CaseSpec& c, const SolveResult& r) {
   if (r.wall_loads) {
     const auto load = [](const WallLoad& w) {
       return nlohmann::json{{"mobilised_friction", w.mobilised_friction},
-                            {"mean_normal_stress", w.mean_normal_stress}};
+                            {"mean_normal_stress", w.mean_normal_stress},
+                            {"axial_friction", w.axial_friction}};
     };
     j["walls"] = {{"barrel", load(r.wall_loads->barrel)},
                   {"shaft", load(r.wall_loads->shaft)},

@@ -56,10 +56,10 @@ void wall_loads_of(const sheared::Options& o, const sheared::Result& s, SolveRes
   r.moments = sheared::wall_moments(o, s);
   r.profiles = sheared::wall_profiles(s);
   WallLoads loads;
-  loads.barrel = {s.mobilised_barrel, r.moments.pb0 / o.geometry.pitch_m};
-  loads.shaft = {s.mobilised_shaft, s.mean_pressure_shaft};
-  loads.leading = {s.mobilised_leading, s.mean_pressure_leading};
-  loads.trailing = {s.mobilised_trailing, s.mean_pressure_trailing};
+  loads.barrel = {s.mobilised_barrel, r.moments.pb0 / o.geometry.pitch_m, s.axial_friction_barrel};
+  loads.shaft = {s.mobilised_shaft, s.mean_pressure_shaft, s.axial_friction_shaft};
+  loads.leading = {s.mobilised_leading, s.mean_pressure_leading, s.axial_friction_leading};
+  loads.trailing = {s.mobilised_trailing, s.mean_pressure_trailing, s.axial_friction_trailing};
   r.wall_loads = loads;
   r.side_resultants = s.side_resultants;
 }

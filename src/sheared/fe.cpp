@@ -595,6 +595,7 @@ Problem::WallTerms Problem::wall_terms(const std::vector<double>& x, const Law& 
           t.k[side] += da * pn_pos * fr.k;
           t.k_perp[side] += da * pn_pos * fr.k_perp;
           t.e[side] += da * pn_pos * fr.e;
+          t.axial[side] -= da * fr.f[2];  // fr.f = mu P_n s_hat, the traction is its opposite
           Result::WallPoint wp;
           wp.wall = side;
           wp.r_m = r;
@@ -606,6 +607,7 @@ Problem::WallTerms Problem::wall_terms(const std::vector<double>& x, const Law& 
           wp.k = fr.k;
           wp.k_perp = fr.k_perp;
           wp.e = fr.e;
+          wp.axial_friction = -fr.f[2];
           t.points.push_back(wp);
           if (edges[e].side == Side::barrel) {
             t.barrel_power += pw;

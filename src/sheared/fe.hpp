@@ -89,6 +89,8 @@ class Problem {
     double k[4] = {0.0, 0.0, 0.0, 0.0};
     double k_perp[4] = {0.0, 0.0, 0.0, 0.0};
     double e[4] = {0.0, 0.0, 0.0, 0.0};  // int E P_n+ dA
+    // int t_z dA, t the friction traction on the material (-mu P_n s_hat): its axial component.
+    double axial[4] = {0.0, 0.0, 0.0, 0.0};
     // Every quadrature point, scaled (lengths r_b, area r_b^2 per radian).
     std::vector<Result::WallPoint> points;
   };

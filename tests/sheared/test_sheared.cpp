@@ -86,6 +86,12 @@ TEST_CASE("AStrongBulkWithAFrictionlessScrewIsThePapersRigidPlug", "[sheared]") 
     const double a = barrel_helix(o);
     CHECK(r.scaled_axial_velocity == Approx(std::sin(a) * std::cos(a)).epsilon(1e-5));
     CHECK(r.phi_b_wall_rad == Approx(0.5 * kPi - a).epsilon(1e-5));
+    // The plug slides over the whole barrel at its own velocity (angle phi_b to e_theta): the
+    // friction on it is mu_b P_n against that velocity, axial part -mu_b sin(phi_b) = -mu_b cos(a)
+    // per unit normal force (to the slip regularisation, delta^2 / (2 |s|^2) < 5e-3).
+    CHECK(r.mobilised_barrel == Approx(0.5).epsilon(5e-3));
+    CHECK(r.axial_friction_barrel == Approx(-0.5 * std::cos(a)).epsilon(5e-3));
+    CHECK(r.axial_friction_shaft == 0.0);
   }
 }
 

@@ -87,6 +87,22 @@ TEST_CASE("ShearedSolveKeepsEveryRigidPlugKeyAndAddsKinematicsAndProfiles", "[sh
   CHECK(sh["discharge_m3_s"].get<double>() ==
         Approx(va * M_PI * (0.008 * 0.008 - 0.00275 * 0.00275)).epsilon(1e-9));
   CHECK(sh["scaled_axial_velocity"].get<double>() == Approx(va / (20.0 * 0.008)).epsilon(1e-12));
+  // The field's own wall loads: the barrel's mean normal stress is the normalisation, Pb0 = p;
+  // only the exact relation of the plug's balances is formed; the rigid plug has no "walls".
+  CHECK(sh["balances"] == "field");
+  for (const char* k : {"Fr", "Ft", "Fz", "Tr", "Tt", "Tz"}) CHECK(sh["residuals"][k].is_null());
+  CHECK(std::abs(sh["residuals"]["exact"].get<double>()) < 1e-12);
+  CHECK(sh["moments"]["Pb0"].get<double>() == Approx(0.016).epsilon(1e-9));  // p = 2 D_b x 1
+  CHECK(sh["walls"]["barrel"]["mean_normal_stress"].get<double>() == Approx(1.0).epsilon(1e-9));
+  for (const char* w : {"barrel", "shaft", "leading", "trailing"}) {
+    INFO(w);
+    CHECK(sh["walls"][w]["mobilised_friction"].get<double>() > 0.0);
+    CHECK(sh["walls"][w]["mobilised_friction"].get<double>() <= 0.5 + 1e-9);  // contact friction
+    CHECK(sh["walls"][w]["axial_friction"].is_number());
+  }
+  CHECK(sh["side_resultants"]["Pbar"].get<double>() > 0.0);
+  CHECK(!rigid.contains("walls"));
+  CHECK(rigid["balances"] == "corrected");
 }
 
 TEST_CASE("AStrongBulkThroughTheCaseGivesTheRigidPlugModelsDischarge", "[sheared][cli]") {

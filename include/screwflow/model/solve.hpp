@@ -39,6 +39,8 @@ struct BalanceResiduals {
 struct WallLoad {
   double mobilised_friction = 0.0;
   double mean_normal_stress = 0.0;
+  double axial_friction =
+      0.0;  // e_z component of the friction on the material over the normal force
 };
 struct WallLoads {
   WallLoad barrel, shaft, leading, trailing;

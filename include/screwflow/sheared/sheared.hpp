@@ -164,6 +164,10 @@ struct Result {
   double mobilised_leading = 0.0, mobilised_trailing = 0.0;
   // Mean normal stress per wall (area weighted), scaled by the mean barrel normal stress.
   double mean_pressure_shaft = 0.0, mean_pressure_leading = 0.0, mean_pressure_trailing = 0.0;
+  // Per wall, the axial (e_z) component of the friction on the material over the total normal
+  // traction (as the DEM's friction_axial; negative holds the conveying back).
+  double axial_friction_barrel = 0.0, axial_friction_shaft = 0.0;
+  double axial_friction_leading = 0.0, axial_friction_trailing = 0.0;
   // Per wall, normal-force weighted means of the lateral stress ratios at the wall points,
   // K = sigma_ss / sigma_nn (s the slip direction) and K_perp = sigma_pp / sigma_nn (p = n x s),
   // sigma = P I - tau compressive positive. Barrel, shaft, leading, trailing.
@@ -185,6 +189,7 @@ struct Result {
     double friction = 0.0;         // mu_w of the wall law at the point
     double k = 0.0, k_perp = 0.0;  // sigma_ss / sigma_nn, sigma_pp / sigma_nn
     double e = 0.0;                // (s_hat.D.s_hat) d_p / |s| (0 without particle_diameter_m)
+    double axial_friction = 0.0;   // e_z component of the friction traction on the material
   };
   std::vector<WallPoint> wall_points;
 
