@@ -35,7 +35,18 @@ enum Field : int {
   kFieldCount
 };
 // Per wall bin accumulators.
-enum WallField : int { kContacts, kNormal, kShear, kWallCount };
+// Per wall bin: contacts, normal force, the friction's component against the particle's motion
+// over the wall (shear), its magnitude |f_t|, its axial (e_z) component and the axial component of
+// the part against the motion.
+enum WallField : int {
+  kContacts,
+  kNormal,
+  kShear,
+  kShearMagnitude,
+  kAxial,
+  kAxialAlong,
+  kWallCount
+};
 // Per block accumulators.
 enum BlockField : int { kBlockSamples, kBlockVa, kBlockMomentum, kBlockCount };
 // Per block and (r, zeta) bin accumulators (sums over the block's samples).
@@ -324,11 +335,11 @@ void Measurement::add_wall_contact(Surface s, const double x[3], const double xc
   const double sn = rel_v[0] * n[0] + rel_v[1] * n[1] + rel_v[2] * n[2];
   double u[3] = {rel_v[0] - sn * n[0], rel_v[1] - sn * n[1], rel_v[2] - sn * n[2]};
   const double umag = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  const double ft[3] = {f[0] - fn * n[0], f[1] - fn * n[1], f[2] - fn * n[2]};  // friction
   double shear = 0;
   if (umag > 0) {
     // The friction on the particle opposes its motion over the wall; the wall gets the opposite.
-    shear =
-        -((f[0] - fn * n[0]) * u[0] + (f[1] - fn * n[1]) * u[1] + (f[2] - fn * n[2]) * u[2]) / umag;
+    shear = -(ft[0] * u[0] + ft[1] * u[1] + ft[2] * u[2]) / umag;
   }
   // Particle bin: the contact virial (x - xc).f = len * fn.
   {
@@ -354,6 +365,9 @@ void Measurement::add_wall_contact(Surface s, const double x[3], const double xc
   w[kContacts] += 1;
   w[kNormal] += fn;
   w[kShear] += shear;
+  w[kShearMagnitude] += std::sqrt(ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2]);
+  w[kAxial] += ft[2];
+  if (umag > 0) w[kAxialAlong] += -shear * u[2] / umag;  // (f_t . u_hat) u_hat, e_z component
   wall_block_[static_cast<std::size_t>(b) * o_.blocks + current_block_] += fn;
 }
 
@@ -842,6 +856,7 @@ MeasuredFields Measurement::result() const {
     const double width = (wp.hi_m - wp.lo_m) / n;
     const bool axial = s == Surface::barrel || s == Surface::shaft;
     double normal_total = 0, shear_total = 0, area_total = 0;
+    double magnitude_total = 0, axial_total = 0, axial_along_total = 0;
     wp.bins.resize(n);
     for (int i = 0; i < n; ++i) {
       const double c1 = wp.lo_m + i * width, c2 = wp.lo_m + (i + 1) * width;
@@ -866,6 +881,9 @@ MeasuredFields Measurement::result() const {
       }
       normal_total += w[kNormal];
       shear_total += w[kShear];
+      magnitude_total += w[kShearMagnitude];
+      axial_total += w[kAxial];
+      axial_along_total += w[kAxialAlong];
       area_total += area;
     }
     if (area_total > 0) {
@@ -873,6 +891,11 @@ MeasuredFields Measurement::result() const {
       wp.mean_shear_pa = shear_total / (area_total * ns);
     }
     wp.mobilised_friction = normal_total > 0 ? shear_total / normal_total : 0.0;
+    if (normal_total > 0) {
+      wp.friction_magnitude = magnitude_total / normal_total;
+      wp.friction_axial = axial_total / normal_total;
+      wp.friction_axial_along_motion = axial_along_total / normal_total;
+    }
   }
 
   // Moments of the piecewise-constant profiles (docs/physics.md "Pressure moments").

@@ -87,6 +87,14 @@ void fill_summary(DemSummary& s, const MeasuredFields& f) {
   s.mobilised_friction.shaft = f.wall(Surface::shaft).mobilised_friction;
   s.mobilised_friction.leading = f.wall(Surface::leading).mobilised_friction;
   s.mobilised_friction.trailing = f.wall(Surface::trailing).mobilised_friction;
+  for (const auto& [field, member] : {std::pair{&MobilisedFriction::barrel, Surface::barrel},
+                                      std::pair{&MobilisedFriction::shaft, Surface::shaft},
+                                      std::pair{&MobilisedFriction::leading, Surface::leading},
+                                      std::pair{&MobilisedFriction::trailing, Surface::trailing}}) {
+    s.friction_magnitude.*field = f.wall(member).friction_magnitude;
+    s.friction_axial.*field = f.wall(member).friction_axial;
+    s.friction_axial_along_motion.*field = f.wall(member).friction_axial_along_motion;
+  }
   s.samples = f.samples;
 }
 
@@ -124,6 +132,9 @@ void put_measured(json& j, const DemSummary& s, const std::string& suffix) {
   j["mean_barrel_pressure_pa" + suffix] = finite_or_zero(s.mean_barrel_pressure_pa);
   j["mean_pressure_pa" + suffix] = finite_or_zero(s.mean_pressure_pa);
   j["mobilised_friction" + suffix] = mobilised_json(s.mobilised_friction);
+  j["friction_magnitude" + suffix] = mobilised_json(s.friction_magnitude);
+  j["friction_axial" + suffix] = mobilised_json(s.friction_axial);
+  j["friction_axial_along_motion" + suffix] = mobilised_json(s.friction_axial_along_motion);
 }
 
 json summary_common_json(const DemSummary& s) {
@@ -268,6 +279,19 @@ DemSummary read_dem_summary(const std::string& dir) {
     s.mobilised_friction.shaft = within(mf, "shaft", -1e3, 1e3);
     s.mobilised_friction.leading = within(mf, "leading", -1e3, 1e3);
     s.mobilised_friction.trailing = within(mf, "trailing", -1e3, 1e3);
+    // Optional (summaries written before they were measured have none: 0).
+    for (auto [key, into] :
+         {std::pair{"friction_magnitude", &DemSummary::friction_magnitude},
+          std::pair{"friction_axial", &DemSummary::friction_axial},
+          std::pair{"friction_axial_along_motion", &DemSummary::friction_axial_along_motion}}) {
+      if (!j.contains(key)) continue;
+      const json& o = get(j, key);
+      MobilisedFriction& t = s.*into;
+      t.barrel = within(o, "barrel", -1e3, 1e3);
+      t.shaft = within(o, "shaft", -1e3, 1e3);
+      t.leading = within(o, "leading", -1e3, 1e3);
+      t.trailing = within(o, "trailing", -1e3, 1e3);
+    }
     s.samples = optional_count("samples", 0, 1e18);
     s.particle_steps_per_second = number(j, "particle_steps_per_second");
     s.threads = static_cast<int>(count(j, "threads", 0, 1e6));

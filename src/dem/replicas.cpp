@@ -192,13 +192,16 @@ ReplicaCombination combine_replicas(const std::vector<ReplicaData>& r) {
     c.mean.moments.*m = v.mean;
     c.se.moments.*m = v.se;
   }
-  for (double MobilisedFriction::*m : {&MobilisedFriction::barrel, &MobilisedFriction::shaft,
-                                       &MobilisedFriction::leading, &MobilisedFriction::trailing}) {
-    const MeanAndError v =
-        over(r, [m](const ReplicaData& x) { return x.summary.mobilised_friction.*m; });
-    c.mean.mobilised_friction.*m = v.mean;
-    c.se.mobilised_friction.*m = v.se;
-  }
+  for (MobilisedFriction DemSummary::*w :
+       {&DemSummary::mobilised_friction, &DemSummary::friction_magnitude,
+        &DemSummary::friction_axial, &DemSummary::friction_axial_along_motion})
+    for (double MobilisedFriction::*m :
+         {&MobilisedFriction::barrel, &MobilisedFriction::shaft, &MobilisedFriction::leading,
+          &MobilisedFriction::trailing}) {
+      const MeanAndError v = over(r, [w, m](const ReplicaData& x) { return (x.summary.*w).*m; });
+      (c.mean.*w).*m = v.mean;
+      (c.se.*w).*m = v.se;
+    }
   c.mean.samples = 0;
   c.mean.wall_seconds = 0;
   for (const auto& x : r) {

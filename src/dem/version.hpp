@@ -5,5 +5,5 @@
 #include <cstdint>
 
 namespace screwflow::dem {
-inline constexpr std::uint32_t kCheckpointVersion = 4;
+inline constexpr std::uint32_t kCheckpointVersion = 5;
 }  // namespace screwflow::dem

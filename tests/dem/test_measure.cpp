@@ -95,6 +95,35 @@ TEST_CASE("Shear along the slip over normal force is the mobilised friction", "[
   CHECK(r.wall(Surface::barrel).mobilised_friction == Approx(0.3));
 }
 
+TEST_CASE("Friction off the slip: its magnitude, its axial component and that of its slip part",
+          "[dem][measure]") {
+  // The barrel contact above (normal 2 N along -y) with the tangential force (-0.6, 0, 0.8) N,
+  // |f_t| = 1 N: for a slip along +x the part against the slip is 0.6 N (mobilised 0.3) and has no
+  // axial component; for a slip along (0.6, 0, 0.8) it is f_t . s_hat = 0.28 N along the slip
+  // (mobilised -0.14), axial 0.28 * 0.8 = 0.224 N. Either way the magnitude is 0.5 and the axial
+  // component 0.4 of the normal force.
+  const Geometry g = testing::small_screw_geometry();
+  MeasureOptions o;
+  o.speed_rad_s = 20;
+  const double rb = g.barrel_radius_m;
+  const double x[3] = {0.0, rb - 0.0005, 0.004};
+  const double xc[3] = {0.0, rb, 0.004};
+  const double f[3] = {-0.6, -2.0, 0.8};
+  const double slips[2][3] = {{3.0, 0.0, 0.0}, {0.6, 0.0, 0.8}};
+  const double mobilised[2] = {0.3, -0.14}, axial_along[2] = {0.0, 0.112};
+  for (int k = 0; k < 2; ++k) {
+    Measurement m(g, o);
+    m.begin_sample(0.0, 0);
+    m.add_wall_contact(Surface::barrel, x, xc, f, slips[k]);
+    m.end_sample();
+    const WallProfile& w = m.result().wall(Surface::barrel);
+    CHECK(w.mobilised_friction == Approx(mobilised[k]));
+    CHECK(w.friction_magnitude == Approx(0.5));
+    CHECK(w.friction_axial == Approx(0.4));
+    CHECK(w.friction_axial_along_motion == Approx(axial_along[k]).margin(1e-12));
+  }
+}
+
 TEST_CASE("Particle velocities give V_a, phi_b and the kinetic pressure", "[dem][measure]") {
   const Geometry g = testing::small_screw_geometry();
   MeasureOptions o;
@@ -164,6 +193,8 @@ TEST_CASE("Result files round-trip through the readers", "[dem][io]") {
   CHECK(back.scaled_axial_velocity == Approx(f.scaled_axial_velocity));
   CHECK(back.moments.pb0 == Approx(f.moments.pb0));
   CHECK(back.mobilised_friction.barrel == Approx(0.2));
+  CHECK(back.friction_magnitude.barrel == Approx(0.2));
+  CHECK(back.friction_axial.barrel == Approx(0.0).margin(1e-12));
   const auto walls = read_dem_walls(dir);
   CHECK(walls.size() == f.walls[0].bins.size() * 2 + f.walls[2].bins.size() * 2);
   CHECK(walls.front().surface == Surface::barrel);

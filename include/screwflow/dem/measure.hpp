@@ -86,6 +86,13 @@ struct WallProfile {
   double mean_pressure_pa = 0;    // total normal force / (surface area * samples)
   double mean_shear_pa = 0;       // total shear along the relative motion / (area * samples)
   double mobilised_friction = 0;  // mean_shear_pa / mean_pressure_pa (0 without contacts)
+  // The friction's direction need not be the particles' motion over the wall (they roll and spin):
+  // over the total normal force, the total friction magnitude sum |f_t|, the axial (e_z) component
+  // of the friction on the particles, and the axial component of its part against the motion
+  // (0 without contacts).
+  double friction_magnitude = 0;
+  double friction_axial = 0;
+  double friction_axial_along_motion = 0;
 };
 
 // One bin of the (r, zeta) maps: r over [r_s, r_b] (radial_bins), zeta = p - a the axial depth below

@@ -52,6 +52,9 @@ struct DemSummary {
   double mean_barrel_pressure_pa = 0;
   double mean_pressure_pa = 0;
   MobilisedFriction mobilised_friction;
+  // Per wall over its normal force: the friction's magnitude, its axial component and the axial
+  // component of its part against the particles' motion (WallProfile; optional in files: 0).
+  MobilisedFriction friction_magnitude, friction_axial, friction_axial_along_motion;
   long long samples = 0;
   double particle_steps_per_second = 0;
   int threads = 1;
