@@ -4,8 +4,11 @@
     /usr/bin/python3 validation/sheared/wall_loads.py [SCREWFLOW] > validation/sheared/wall_loads.md
 
 Per case and wall (barrel, shaft, leading and trailing flight): the mean normal stress over the
-wall's area relative to the barrel's, and the mobilised friction (total tangential over total
-normal traction). The DEM's come from walls.csv and summary.json of validation/campaign/<case> and
+wall's area relative to the barrel's, and the mobilised friction: for the DEM its summary's
+mobilised_friction, the friction projected on the particle centres' motion over the wall; for the
+model its |t| / P_n (its friction opposes the material's slip). The DEM's friction is larger than
+that projection where its wall grains roll and spin: validation/sheared/wall_friction/ has its
+magnitude and axial components. The DEM's come from walls.csv and summary.json of validation/campaign/<case> and
 validation/campaign/seed2/<case> (the mean of the two replicas; wall_means of
 validation/fill_size/table.py: barrel and shaft bins equal in zeta, flight bins weighted by the
 helicoid's area element), the model's from `SCREWFLOW solve CASE --set model.kinematics=sheared
@@ -58,7 +61,8 @@ def main():
                     if "gravity" not in d), key=lambda n: (int(n[2]), n))
     print("command: validation/sheared/wall_loads.py " + exe)
     print()
-    print("Per wall: mean normal stress / the barrel's, then mobilised friction; DEM (replica mean) | model.")
+    print("Per wall: mean normal stress / the barrel's, then mobilised friction (DEM: along the particle "
+          "centres' motion; model: |t| / P_n); DEM (replica mean), model.")
     print()
     print("| case | runs | " + " | ".join(f"{s} P/P_b: DEM, model" for s in SURFACES[1:]) + " | "
           + " | ".join(f"{s} mu: DEM, model" for s in SURFACES) + " | model status |")
