@@ -95,6 +95,7 @@ void fill_summary(DemSummary& s, const MeasuredFields& f) {
     s.friction_axial.*field = f.wall(member).friction_axial;
     s.friction_axial_along_motion.*field = f.wall(member).friction_axial_along_motion;
   }
+  s.has_friction_components = true;
   s.samples = f.samples;
 }
 
@@ -132,9 +133,11 @@ void put_measured(json& j, const DemSummary& s, const std::string& suffix) {
   j["mean_barrel_pressure_pa" + suffix] = finite_or_zero(s.mean_barrel_pressure_pa);
   j["mean_pressure_pa" + suffix] = finite_or_zero(s.mean_pressure_pa);
   j["mobilised_friction" + suffix] = mobilised_json(s.mobilised_friction);
-  j["friction_magnitude" + suffix] = mobilised_json(s.friction_magnitude);
-  j["friction_axial" + suffix] = mobilised_json(s.friction_axial);
-  j["friction_axial_along_motion" + suffix] = mobilised_json(s.friction_axial_along_motion);
+  if (s.has_friction_components) {
+    j["friction_magnitude" + suffix] = mobilised_json(s.friction_magnitude);
+    j["friction_axial" + suffix] = mobilised_json(s.friction_axial);
+    j["friction_axial_along_motion" + suffix] = mobilised_json(s.friction_axial_along_motion);
+  }
 }
 
 json summary_common_json(const DemSummary& s) {
@@ -279,12 +282,15 @@ DemSummary read_dem_summary(const std::string& dir) {
     s.mobilised_friction.shaft = within(mf, "shaft", -1e3, 1e3);
     s.mobilised_friction.leading = within(mf, "leading", -1e3, 1e3);
     s.mobilised_friction.trailing = within(mf, "trailing", -1e3, 1e3);
-    // Optional (summaries written before they were measured have none: 0).
+    // Optional: summaries written before they were measured have none (has_friction_components
+    // false); all three or none.
+    int components = 0;
     for (auto [key, into] :
          {std::pair{"friction_magnitude", &DemSummary::friction_magnitude},
           std::pair{"friction_axial", &DemSummary::friction_axial},
           std::pair{"friction_axial_along_motion", &DemSummary::friction_axial_along_motion}}) {
       if (!j.contains(key)) continue;
+      ++components;
       const json& o = get(j, key);
       MobilisedFriction& t = s.*into;
       t.barrel = within(o, "barrel", -1e3, 1e3);
@@ -292,6 +298,10 @@ DemSummary read_dem_summary(const std::string& dir) {
       t.leading = within(o, "leading", -1e3, 1e3);
       t.trailing = within(o, "trailing", -1e3, 1e3);
     }
+    if (components != 0 && components != 3)
+      bad("friction_magnitude", "friction_axial, friction_axial_along_motion",
+          "must all be present or all absent");
+    s.has_friction_components = components == 3;
     s.samples = optional_count("samples", 0, 1e18);
     s.particle_steps_per_second = number(j, "particle_steps_per_second");
     s.threads = static_cast<int>(count(j, "threads", 0, 1e6));

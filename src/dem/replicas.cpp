@@ -192,6 +192,10 @@ ReplicaCombination combine_replicas(const std::vector<ReplicaData>& r) {
     c.mean.moments.*m = v.mean;
     c.se.moments.*m = v.se;
   }
+  // The friction components only when every replica measured them (a summary written before
+  // they were has none; zeros would be averaged in as measurements).
+  c.mean.has_friction_components = c.se.has_friction_components = std::all_of(
+      r.begin(), r.end(), [](const ReplicaData& x) { return x.summary.has_friction_components; });
   for (MobilisedFriction DemSummary::*w :
        {&DemSummary::mobilised_friction, &DemSummary::friction_magnitude,
         &DemSummary::friction_axial, &DemSummary::friction_axial_along_motion})

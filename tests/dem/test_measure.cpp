@@ -13,6 +13,7 @@
 #include "screwflow/dem/dem.hpp"
 #include "screwflow/dem/measure.hpp"
 #include "screwflow/dem/output.hpp"
+#include "screwflow/dem/replicas.hpp"
 
 using namespace screwflow;
 using namespace screwflow::dem;
@@ -116,12 +117,42 @@ TEST_CASE("Friction off the slip: its magnitude, its axial component and that of
     m.begin_sample(0.0, 0);
     m.add_wall_contact(Surface::barrel, x, xc, f, slips[k]);
     m.end_sample();
-    const WallProfile& w = m.result().wall(Surface::barrel);
+    const MeasuredFields fields = m.result();
+    const WallProfile& w = fields.wall(Surface::barrel);
     CHECK(w.mobilised_friction == Approx(mobilised[k]));
     CHECK(w.friction_magnitude == Approx(0.5));
     CHECK(w.friction_axial == Approx(0.4));
     CHECK(w.friction_axial_along_motion == Approx(axial_along[k]).margin(1e-12));
   }
+}
+
+TEST_CASE("Replicas combine the friction components only when every replica measured them",
+          "[dem][io]") {
+  // A summary written before the components were measured has none; averaging it in as zeros
+  // would halve them. Both measured: the mean of the two, the error |a - b| / 2.
+  ReplicaData a, b;
+  for (ReplicaData* x : {&a, &b}) {
+    x->summary.status = "completed";
+    x->summary.particles = 10;
+  }
+  a.summary.seed = 1;
+  b.summary.seed = 2;
+  a.summary.has_friction_components = true;
+  a.summary.friction_axial.barrel = -0.2;
+  ReplicaCombination c = combine_replicas({a, b});
+  CHECK(!c.mean.has_friction_components);
+  b.summary.has_friction_components = true;
+  b.summary.friction_axial.barrel = -0.3;
+  c = combine_replicas({a, b});
+  CHECK(c.mean.has_friction_components);
+  CHECK(c.mean.friction_axial.barrel == Approx(-0.25));
+  CHECK(c.se.friction_axial.barrel == Approx(0.05));
+  // Through the files: written only when measured, and read back so.
+  const auto dir = screwflow::testing::scratch_dir("dem_components").string();
+  a.summary.name = "components";
+  a.summary.has_friction_components = false;
+  write_dem_files(dir, a.summary, MeasuredFields{});
+  CHECK(!read_dem_summary(dir).has_friction_components);
 }
 
 TEST_CASE("Particle velocities give V_a, phi_b and the kinetic pressure", "[dem][measure]") {

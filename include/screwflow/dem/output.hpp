@@ -55,6 +55,7 @@ struct DemSummary {
   // Per wall over its normal force: the friction's magnitude, its axial component and the axial
   // component of its part against the particles' motion (WallProfile; optional in files: 0).
   MobilisedFriction friction_magnitude, friction_axial, friction_axial_along_motion;
+  bool has_friction_components = false;  // the three above were measured (written only then)
   long long samples = 0;
   double particle_steps_per_second = 0;
   int threads = 1;
