@@ -201,7 +201,8 @@ void Section::finish() {
     if (known_.count(key)) continue;
     const std::string hint = closest_match(key, known_);
     // An unknown key of 100000 characters made a message of that size: its start is enough.
-    if (key.size() > 80) key = key.substr(0, 60) + "... (" + std::to_string(key.size()) + " bytes)";
+    if (key.size() > 80)
+      key = utf8_prefix(key, 60) + "... (" + std::to_string(key.size()) + " bytes)";
     fail(key, format_value(v),
          "is not a known key" +
              (hint.empty() ? std::string() : " (did you mean '" + full_key(hint) + "'?)"));
@@ -243,5 +244,12 @@ std::string closest_match(std::string_view word,
 namespace screwflow {
 std::string printable(std::string_view s) {
   return detail::printable(s);
+}
+
+std::string utf8_prefix(std::string_view s, std::size_t n) {
+  if (n >= s.size()) return std::string(s);
+  // Step back over continuation bytes (10xxxxxx) so the cut falls before a character's first byte.
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return std::string(s.substr(0, n));
 }
 }  // namespace screwflow

@@ -52,6 +52,15 @@ void validate_case(const CaseSpec& c) {
       bad(barrel ? "geometry.barrel_diameter" : "geometry.pitch", barrel ? 2 * rb : g.pitch_m,
           "gives an infinite pitch volume pi r_b^2 p or barrel speed omega r_b: must give "
           "finite ones");
+    // And their products: the mass discharge omega r_b pi r_b^2 nu rho_p (in t/h, x 3.6) and the
+    // power per unit pressure omega 2 pi r_b^3 p of the results; finite factors can overflow here.
+    const double flow = c.operation.speed_rad_s * rb * kPi * rb * rb * m.solid_fraction *
+                        m.particle_density_kg_m3 * 3.6;
+    const double power = c.operation.speed_rad_s * 2 * kPi * rb * rb * rb * g.pitch_m;
+    if (!std::isfinite(flow) || !std::isfinite(power))
+      bad("operation.speed_rad_s", c.operation.speed_rad_s,
+          "with the case's geometry.barrel_diameter and pitch gives an infinite discharge or "
+          "drive power scale: must give finite ones");
   }
   const auto& o = c.operation;
   if (o.inlet_head_m && !(*o.inlet_head_m > 0 && std::isfinite(*o.inlet_head_m)))

@@ -48,7 +48,7 @@ namespace {
 std::string short_line(const std::string& s) {
   std::string line = one_line(s);
   if (line.size() > 4000)
-    line = line.substr(0, 3000) + "... (" + std::to_string(line.size()) + " bytes)";
+    line = utf8_prefix(line, 3000) + "... (" + std::to_string(line.size()) + " bytes)";
   return line;
 }
 }  // namespace
@@ -88,7 +88,7 @@ void check_openmp_threads() {
   const char* env = std::getenv("OMP_NUM_THREADS");
   throw InputError("environment", "OMP_NUM_THREADS", env ? one_line(env) : std::to_string(n),
                    "asks for " + std::to_string(n) + " OpenMP threads: " + thread_count_rule(n) +
-                       " (set it lower, or pass --threads N)");
+                       " (set it lower, or give the global --threads N before the command)");
 }
 
 void apply_threads(int threads) {

@@ -122,12 +122,14 @@ int main(int argc, char** argv) {
   app.get_option("--threads")
       ->check(CLI::Validator(
           [](std::string& s) {
+            // Decimal digits only: std::stoll stops at the first other character, so "0x100000"
+            // read as 0 here while the option itself took it as hexadecimal.
             long long n = -1;
-            try {
-              n = std::stoll(s);
-            } catch (const std::exception&) {
-              return std::string("must be a whole number");
-            }
+            const bool digits =
+                !s.empty() && s.size() <= 18 &&
+                std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+            if (!digits) return std::string("must be a whole number (decimal digits)");
+            n = std::stoll(s);
             const std::string rule = screwflow::cli::thread_count_rule(n);
             return rule.empty() ? rule : "value " + s + " " + rule;
           },
@@ -155,8 +157,8 @@ int main(int argc, char** argv) {
       const std::string dd(2, d);
       if (!v.empty() && (v.front() == d || v.back() == d || v.find(dd) != std::string::npos)) {
         std::cerr << "screwflow: bad input: --" << name << ": an empty element in '"
-                  << screwflow::one_line(v) << "' is not a value (see screwflow "
-                  << cmd->get_name() << " --help)\n";
+                  << screwflow::one_line(v) << "' is not a value (see screwflow " << cmd->get_name()
+                  << " --help)\n";
         return screwflow::cli::kExitBadInput;
       }
     }

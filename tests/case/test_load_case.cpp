@@ -160,6 +160,15 @@ TEST_CASE("TOML keys of too many dotted parts are refused before parsing", "[cas
   CHECK(rule_of("\"" + dots + "\" = 1\n").empty());
 }
 
+TEST_CASE("utf8_prefix never splits a character", "[case]") {
+  const std::string e = "\xc3\xa9";  // U+00E9, two bytes
+  CHECK(utf8_prefix("abc", 10) == "abc");
+  CHECK(utf8_prefix("a" + e + "b", 2) == "a");  // the cut would fall inside the character
+  CHECK(utf8_prefix("a" + e + "b", 3) == "a" + e);
+  CHECK(utf8_prefix("\xe2\x82\xac\xe2\x82\xac", 5) == "\xe2\x82\xac");  // U+20AC, three bytes
+  CHECK(utf8_prefix(e, 0).empty());
+}
+
 TEST_CASE("printable shows control characters as escapes and leaves the rest", "[case]") {
   CHECK(printable("x\033[2Jy") == "x\\x1b[2Jy");
   CHECK(printable("a\nb\tc\x7f") == "a\\nb\\tc\\x7f");
@@ -208,4 +217,10 @@ TEST_CASE("ASizeWhoseVolumeOrSpeedOverflowsIsBadInput", "[io][hostile]") {
   CHECK(error_of(kGood, {"geometry.barrel_diameter=1e308", "geometry.pitch=0.076"})
             .rule()
             .find("infinite") != std::string::npos);
+  // Finite volume and barrel speed whose product with the density overflows: solve failed at
+  // discharge_kg_s (exit 1).
+  const InputError e =
+      error_of(kGood, {"operation.speed_rpm=1e306", "geometry.barrel_diameter=2000"});
+  CHECK(e.key() == "operation.speed_rad_s");
+  CHECK(e.rule().find("infinite discharge") != std::string::npos);
 }

@@ -993,6 +993,14 @@ TEST_CASE("ThreadCountsBeyondTheLimitAreBadInputBeforeOpenMpSeesThem", "[cli][ho
     CHECK(r.out.empty());
   }
   CHECK(run_cli("--threads 2 " + sweep).status == 0);
+  // Hexadecimal and exponents: the option read 0x100000 as 1048576, its check as 0.
+  for (const char* n : {"0x100000", "0x41", "1e3", "+2"}) {
+    INFO(n);
+    const CliRun r = run_cli(std::string("--threads '") + n + "' " + sweep);
+    CHECK(r.status == 2);
+    CHECK(r.err.find("--threads") != std::string::npos);
+    CHECK(r.err.find("OMP_NUM_THREADS") == std::string::npos);
+  }
   // The environment's count, the same rule; --threads overrides it.
   const char* before = std::getenv("OMP_NUM_THREADS");
   const std::string saved = before ? before : "";

@@ -288,12 +288,18 @@ TEST_CASE("A huge finite geometry or gravity is refused naming its key", "[dem][
 TEST_CASE("A screw too fast for the time step is refused naming the speed", "[dem][run][hostile]") {
   RunOptions dry;
   dry.on_plan = [](const RunPlan&) { return false; };
-  for (double omega : {1e308, 1e5}) {
+  for (double omega : {1e7, 1e5}) {
     INFO(omega);
     CaseSpec c = small_case();
     c.operation.speed_rad_s = omega;
     CHECK_THROWS_WITH(run_dem(c, dry),
                       Catch::Contains("operation.speed") && Catch::Contains("time step(s)"));
+  }
+  {
+    // 1e308 rad/s: already the case's discharge scale overflows, named by validate_case.
+    CaseSpec c = small_case();
+    c.operation.speed_rad_s = 1e308;
+    CHECK_THROWS_WITH(run_dem(c, dry), Catch::Contains("operation.speed"));
   }
   CaseSpec c = small_case();
   c.operation.speed_rad_s = 600;  // 4551 steps a turn at 30 rad/s: some 228 at 600

@@ -37,6 +37,10 @@ inline constexpr const char* kStdinSource = "<stdin>";
 // report stays one line and sends nothing to the terminal.
 std::string printable(std::string_view s);
 
+// The longest prefix of s of at most n bytes that does not split a UTF-8 character (a message cut
+// to length must stay valid UTF-8: the Python module decodes it).
+std::string utf8_prefix(std::string_view s, std::size_t n);
+
 // Reads an input file whole: a regular file (after symbolic links) of at most max_bytes, or
 // standard input for "-" (at most max_bytes). what names it in messages ("case file"). Throws
 // InputError naming the path, what and the rule: no such file, a directory, a device or FIFO, too
