@@ -56,7 +56,7 @@ void wall_loads_of(const sheared::Options& o, const sheared::Result& s, SolveRes
   r.moments = sheared::wall_moments(o, s);
   r.profiles = sheared::wall_profiles(s);
   WallLoads loads;
-  loads.barrel = {s.mobilised_barrel, r.moments.pb0 / o.geometry.pitch_m, s.axial_friction_barrel};
+  loads.barrel = {s.mobilised_barrel, s.mean_pressure_barrel, s.axial_friction_barrel};
   loads.shaft = {s.mobilised_shaft, s.mean_pressure_shaft, s.axial_friction_shaft};
   loads.leading = {s.mobilised_leading, s.mean_pressure_leading, s.axial_friction_leading};
   loads.trailing = {s.mobilised_trailing, s.mean_pressure_trailing, s.axial_friction_trailing};
@@ -87,7 +87,7 @@ ShearedTotals solve_sheared(const CaseSpec& c, SolveResult& r) {
                                                     : c.model.rheology.wall_source) +
               ": " + s.message;
   r.phi_b_rad = std::clamp(s.phi_b_layer_rad, 0.0, kPi / 2);
-  wall_loads_of(o, s, r);
+  if (s.status != sheared::Status::failed) wall_loads_of(o, s, r);  // a failed solve has no field
   // The field solves its own equations: of the plug's balances only the exact relation is formed.
   r.residuals = BalanceResiduals{};
   r.residuals.formed = false;

@@ -494,6 +494,7 @@ void fill_results(const Options& o, const detail::Problem& p, const detail::Law&
     const int k = static_cast<int>(side);
     return wt.area[k] > 0 ? wt.normal[k] / wt.area[k] : 0.0;
   };
+  res.mean_pressure_barrel = mean_pn(detail::Side::barrel);
   res.mean_pressure_shaft = mean_pn(detail::Side::shaft);
   res.mean_pressure_leading = mean_pn(detail::Side::leading);
   res.mean_pressure_trailing = mean_pn(detail::Side::trailing);

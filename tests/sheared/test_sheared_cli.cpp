@@ -93,7 +93,9 @@ TEST_CASE("ShearedSolveKeepsEveryRigidPlugKeyAndAddsKinematicsAndProfiles", "[sh
   for (const char* k : {"Fr", "Ft", "Fz", "Tr", "Tt", "Tz"}) CHECK(sh["residuals"][k].is_null());
   CHECK(std::abs(sh["residuals"]["exact"].get<double>()) < 1e-12);
   CHECK(sh["moments"]["Pb0"].get<double>() == Approx(0.016).epsilon(1e-9));  // p = 2 D_b x 1
-  CHECK(sh["walls"]["barrel"]["mean_normal_stress"].get<double>() == Approx(1.0).epsilon(1e-9));
+  // The walls' mean normal stress is of P_n's smooth positive part (P_n + sqrt(P_n^2 + f^2)) / 2,
+  // f = 1e-3, within f^2 / (4 P_n) of P_n: the barrel's is 1 to that (P_n >= 0.05 here).
+  CHECK(sh["walls"]["barrel"]["mean_normal_stress"].get<double>() == Approx(1.0).epsilon(1e-5));
   for (const char* w : {"barrel", "shaft", "leading", "trailing"}) {
     INFO(w);
     CHECK(sh["walls"][w]["mobilised_friction"].get<double>() > 0.0);

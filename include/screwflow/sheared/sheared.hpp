@@ -163,6 +163,8 @@ struct Result {
   double mobilised_barrel = 0.0, mobilised_shaft = 0.0;
   double mobilised_leading = 0.0, mobilised_trailing = 0.0;
   // Mean normal stress per wall (area weighted), scaled by the mean barrel normal stress.
+  // (barrel: 1 up to the smooth positive part where P_n falls to its floor, p_floor)
+  double mean_pressure_barrel = 0.0;
   double mean_pressure_shaft = 0.0, mean_pressure_leading = 0.0, mean_pressure_trailing = 0.0;
   // Per wall, the axial (e_z) component of the friction on the material over the total normal
   // traction (as the DEM's friction_axial; negative holds the conveying back).
