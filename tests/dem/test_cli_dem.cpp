@@ -277,6 +277,20 @@ TEST_CASE("screwflow export-liggghts accepts a fraction of a turn as the DEM doe
   std::filesystem::remove_all(dir);
 }
 
+namespace {
+
+// The JSON text good with the first value of "key" replaced by value (the text up to the next
+// ',', newline or '}'); the key must be there.
+std::string with_value(const std::string& good, const std::string& key, const std::string& value) {
+  const auto at = good.find("\"" + key + "\":");
+  REQUIRE(at != std::string::npos);
+  const auto begin = good.find(':', at) + 1;
+  const auto end = good.find_first_of(",\n}", begin);
+  return good.substr(0, begin) + " " + value + good.substr(end);
+}
+
+}  // namespace
+
 // summary.json is read back by validate and by --replicas --resume: a file padded with NUL bytes
 // (nlohmann's lexer takes a NUL for the end of input) or followed by junk, and counts that do not
 // fit their type, are bad input naming the file and the rule.
@@ -303,11 +317,7 @@ TEST_CASE("read_dem_summary refuses trailing NULs, trailing junk and absurd coun
   refused("", "not valid JSON");
   refused("[1, 2]", "one JSON object");
   const auto with = [&](const std::string& key, const std::string& value) {
-    const auto at = good.find("\"" + key + "\":");
-    REQUIRE(at != std::string::npos);
-    const auto begin = good.find(':', at) + 1;
-    const auto end = good.find_first_of(",\n}", begin);
-    return good.substr(0, begin) + " " + value + good.substr(end);
+    return with_value(good, key, value);
   };
   refused(with("particles", "1e300"), "whole number");
   refused(with("particles", "-3"), "whole number");
@@ -340,12 +350,7 @@ TEST_CASE("read_dem_summary refuses numbers outside any run's range", "[dem][out
         {"phi_b_deg", "1e5"},
         {"pb0", "1e308"},
         {"barrel", "-5"}}) {
-    const auto at = good.find("\"" + key + "\":");
-    REQUIRE(at != std::string::npos);
-    const auto begin = good.find(':', at) + 1;
-    const auto end = good.find_first_of(",\n}", begin);
-    std::ofstream(path, std::ios::binary | std::ios::trunc)
-        << good.substr(0, begin) + " " + value + good.substr(end);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << with_value(good, key, value);
     INFO(key << " = " << value);
     CHECK_THROWS_WITH(dem::read_dem_summary(dir), Catch::Contains(path) && Catch::Contains(key) &&
                                                       Catch::Contains("must be in"));

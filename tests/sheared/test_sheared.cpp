@@ -151,14 +151,24 @@ TEST_CASE("ABulkStrongerThanTheBarrelKeepsTheFrictionlessClosedForm", "[sheared]
   CHECK(r.scaled_axial_velocity < closed * 0.995);
 }
 
-TEST_CASE("FlatFlightsWithANewtonianBulkGiveCircularCouetteFlow", "[sheared]") {
-  // Lead 0: the flights are discs z = const, frictionless; no slip at shaft (at rest) and barrel
-  // (turning at -omega r_b in the screw frame). Exact: v_theta = A r + B / r, v_z = v_r = 0.
+namespace {
+
+// Lead 0: the flights are discs z = const, frictionless; no slip at shaft (at rest) and barrel
+// (turning at -omega r_b in the screw frame), a Newtonian bulk. Exact: circular Couette flow,
+// v_theta = A r + B / r, v_z = v_r = 0.
+sh::Options couette_options() {
   sh::Options o = campaign(1.0, 0.5, 0.0, 1.0);
   o.lead_m = 0.0;
   o.rheology = sh::Rheology::newtonian;
   o.barrel.law = sh::WallLaw::no_slip;
   o.shaft.law = sh::WallLaw::no_slip;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("FlatFlightsWithANewtonianBulkGiveCircularCouetteFlow", "[sheared]") {
+  sh::Options o = couette_options();
   const double rb = o.geometry.barrel_radius_m, rs = o.geometry.shaft_radius_m;
   const double w = o.speed_rad_s;
   // Screw frame: v(r_s) = 0, v(r_b) = -omega r_b; lab frame adds omega r.
@@ -191,11 +201,7 @@ TEST_CASE("CircularCouetteFlowLoadsEveryWallAndTheSideFaceUniformly", "[sheared]
   // tau_thetatheta = tau_zz = 0), so P_n = 1 on every wall and -sigma_thetatheta = 1 on the side face:
   // Pb_k = Ps_k = p^(k+1) / (k+1), Plw_k = Ptw_k = (r_b^(k+1) - r_s^(k+1)) / (k+1) and
   // P-bar = (r_b - r_s) p, per unit mean barrel stress.
-  sh::Options o = campaign(1.0, 0.5, 0.0, 1.0);
-  o.lead_m = 0.0;
-  o.rheology = sh::Rheology::newtonian;
-  o.barrel.law = sh::WallLaw::no_slip;
-  o.shaft.law = sh::WallLaw::no_slip;
+  sh::Options o = couette_options();
   o.cells_r = 8;
   o.cells_zeta = 2;
   const auto r = sh::solve(o);
