@@ -124,12 +124,11 @@ int main(int argc, char** argv) {
           [](std::string& s) {
             // Decimal digits only: std::stoll stops at the first other character, so "0x100000"
             // read as 0 here while the option itself took it as hexadecimal.
-            long long n = -1;
             const bool digits =
                 !s.empty() && s.size() <= 18 &&
                 std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
             if (!digits) return std::string("must be a whole number (decimal digits)");
-            n = std::stoll(s);
+            const long long n = std::stoll(s);
             const std::string rule = screwflow::cli::thread_count_rule(n);
             return rule.empty() ? rule : "value " + s + " " + rule;
           },

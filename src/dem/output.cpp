@@ -83,14 +83,11 @@ void fill_summary(DemSummary& s, const MeasuredFields& f) {
   s.moments = f.moments;
   s.mean_barrel_pressure_pa = f.mean_barrel_pressure_pa;
   s.mean_pressure_pa = f.mean_pressure_pa;
-  s.mobilised_friction.barrel = f.wall(Surface::barrel).mobilised_friction;
-  s.mobilised_friction.shaft = f.wall(Surface::shaft).mobilised_friction;
-  s.mobilised_friction.leading = f.wall(Surface::leading).mobilised_friction;
-  s.mobilised_friction.trailing = f.wall(Surface::trailing).mobilised_friction;
   for (const auto& [field, member] : {std::pair{&MobilisedFriction::barrel, Surface::barrel},
                                       std::pair{&MobilisedFriction::shaft, Surface::shaft},
                                       std::pair{&MobilisedFriction::leading, Surface::leading},
                                       std::pair{&MobilisedFriction::trailing, Surface::trailing}}) {
+    s.mobilised_friction.*field = f.wall(member).mobilised_friction;
     s.friction_magnitude.*field = f.wall(member).friction_magnitude;
     s.friction_axial.*field = f.wall(member).friction_axial;
     s.friction_axial_along_motion.*field = f.wall(member).friction_axial_along_motion;
@@ -277,11 +274,13 @@ DemSummary read_dem_summary(const std::string& dir) {
     pm.pbar = within(m, "pbar", -kBig, kBig);
     s.mean_barrel_pressure_pa = within(j, "mean_barrel_pressure_pa", -kBig, kBig);
     s.mean_pressure_pa = j.value("mean_pressure_pa", 0.0);
-    const json& mf = get(j, "mobilised_friction");
-    s.mobilised_friction.barrel = within(mf, "barrel", -1e3, 1e3);
-    s.mobilised_friction.shaft = within(mf, "shaft", -1e3, 1e3);
-    s.mobilised_friction.leading = within(mf, "leading", -1e3, 1e3);
-    s.mobilised_friction.trailing = within(mf, "trailing", -1e3, 1e3);
+    // A per-wall object {barrel, shaft, leading, trailing}, each in [-1e3, 1e3].
+    const auto walls = [&](const char* key) {
+      const json& o = get(j, key);
+      return MobilisedFriction{within(o, "barrel", -1e3, 1e3), within(o, "shaft", -1e3, 1e3),
+                               within(o, "leading", -1e3, 1e3), within(o, "trailing", -1e3, 1e3)};
+    };
+    s.mobilised_friction = walls("mobilised_friction");
     // Optional: summaries written before they were measured have none (has_friction_components
     // false); all three or none.
     int components = 0;
@@ -291,12 +290,7 @@ DemSummary read_dem_summary(const std::string& dir) {
           std::pair{"friction_axial_along_motion", &DemSummary::friction_axial_along_motion}}) {
       if (!j.contains(key)) continue;
       ++components;
-      const json& o = get(j, key);
-      MobilisedFriction& t = s.*into;
-      t.barrel = within(o, "barrel", -1e3, 1e3);
-      t.shaft = within(o, "shaft", -1e3, 1e3);
-      t.leading = within(o, "leading", -1e3, 1e3);
-      t.trailing = within(o, "trailing", -1e3, 1e3);
+      s.*into = walls(key);
     }
     if (components != 0 && components != 3)
       bad("friction_magnitude", "friction_axial, friction_axial_along_motion",

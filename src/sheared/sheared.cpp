@@ -482,14 +482,6 @@ void fill_results(const Options& o, const detail::Problem& p, const detail::Law&
   res.mobilised_shaft = mobilised(detail::Side::shaft);
   res.mobilised_leading = mobilised(detail::Side::leading);
   res.mobilised_trailing = mobilised(detail::Side::trailing);
-  auto axial = [&](detail::Side side) {
-    const int k = static_cast<int>(side);
-    return wt.normal[k] > 0 ? wt.axial[k] / wt.normal[k] : 0.0;
-  };
-  res.axial_friction_barrel = axial(detail::Side::barrel);
-  res.axial_friction_shaft = axial(detail::Side::shaft);
-  res.axial_friction_leading = axial(detail::Side::leading);
-  res.axial_friction_trailing = axial(detail::Side::trailing);
   auto mean_pn = [&](detail::Side side) {
     const int k = static_cast<int>(side);
     return wt.area[k] > 0 ? wt.normal[k] / wt.area[k] : 0.0;
@@ -514,6 +506,11 @@ void fill_results(const Options& o, const detail::Problem& p, const detail::Law&
   res.mean_e_shaft = mean_k(detail::Side::shaft, wt.e);
   res.mean_e_leading = mean_k(detail::Side::leading, wt.e);
   res.mean_e_trailing = mean_k(detail::Side::trailing, wt.e);
+  // The axial friction over the normal force: the same normal-force ratio.
+  res.axial_friction_barrel = mean_k(detail::Side::barrel, wt.axial);
+  res.axial_friction_shaft = mean_k(detail::Side::shaft, wt.axial);
+  res.axial_friction_leading = mean_k(detail::Side::leading, wt.axial);
+  res.axial_friction_trailing = mean_k(detail::Side::trailing, wt.axial);
   res.wall_points = wt.points;
   for (auto& w : res.wall_points) {
     w.r_m *= rb;

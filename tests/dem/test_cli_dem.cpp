@@ -289,6 +289,12 @@ std::string with_value(const std::string& good, const std::string& key, const st
   return good.substr(0, begin) + " " + value + good.substr(end);
 }
 
+// Writes the outputs of a run with result r into dir and returns the text of its summary.json.
+std::string written_summary(const dem::DemResult& r, const std::string& dir) {
+  dem::write_dem_outputs(r, dir);
+  return slurp(dir + "/summary.json");
+}
+
 }  // namespace
 
 // summary.json is read back by validate and by --replicas --resume: a file padded with NUL bytes
@@ -301,9 +307,8 @@ TEST_CASE("read_dem_summary refuses trailing NULs, trailing junk and absurd coun
   dem::DemResult r;
   r.summary.particles = 12;
   r.summary.threads = 1;
-  dem::write_dem_outputs(r, dir);
+  const std::string good = written_summary(r, dir);
   const std::string path = dir + "/summary.json";
-  const std::string good = slurp(path);
   REQUIRE(dem::read_dem_summary(dir).particles == 12);
   const auto refused = [&](const std::string& text, const std::string& rule) {
     std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
@@ -338,9 +343,8 @@ TEST_CASE("read_dem_summary refuses numbers outside any run's range", "[dem][out
   dem::DemResult r;
   r.summary.speed_rad_s = 20;
   r.summary.scaled_axial_velocity = 0.3;
-  dem::write_dem_outputs(r, dir);
+  const std::string good = written_summary(r, dir);
   const std::string path = dir + "/summary.json";
-  const std::string good = slurp(path);
   REQUIRE(dem::read_dem_summary(dir).speed_rad_s == 20);
   for (const auto& [key, value] :
        {std::pair<std::string, std::string>{"scaled_axial_velocity", "-1e308"},

@@ -15,9 +15,7 @@ helicoid's area element), the model's from `SCREWFLOW solve CASE --set model.kin
 --json` (its `walls`, the same definitions). Measures only; it judges nothing. Needs numpy.
 """
 import glob
-import json
 import os
-import subprocess
 import sys
 
 import numpy as np
@@ -26,7 +24,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(TOP, "validation", "fill_size"))
-from dem_files import read_summary  # noqa: E402
+from dem_files import read_summary, solve  # noqa: E402
 from table import SURFACES, lead_m, wall_means  # noqa: E402
 
 CAMPAIGN = os.path.join(TOP, "validation", "campaign")
@@ -46,11 +44,7 @@ def dem_loads(name):
 
 
 def model_loads(exe, name):
-    p = subprocess.run([exe, "solve", os.path.join(CAMPAIGN, name, "case.toml"), "--set",
-                        "model.kinematics=sheared", "--json"], capture_output=True, text=True)
-    if not p.stdout.strip():
-        sys.exit(f"{name}: {p.stderr.strip()}")
-    j = json.loads(p.stdout)
+    j = solve(exe, os.path.join(CAMPAIGN, name, "case.toml"), ["--set", "model.kinematics=sheared"])
     w = j["walls"]
     return {s: (w[s]["mean_normal_stress"], w[s]["mobilised_friction"]) for s in SURFACES}, j["status"]
 

@@ -17,23 +17,20 @@ model.kinematics=sheared --json`, `walls`; its friction opposes the material's s
 and axial = a_along there). Measures only; it judges nothing.
 """
 import glob
-import json
 import os
-import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.normpath(os.path.join(HERE, "..", "..", ".."))
+sys.path.insert(0, os.path.dirname(HERE))
+from dem_files import read_summary, solve  # noqa: E402
+
 SURFACES = ("barrel", "shaft", "leading", "trailing")
 
 
 def model_walls(exe, name):
     case = os.path.join(TOP, "validation", "campaign", name, "case.toml")
-    p = subprocess.run([exe, "solve", case, "--set", "model.kinematics=sheared", "--json"],
-                       capture_output=True, text=True)
-    if not p.stdout.strip():
-        sys.exit(f"{name}: {p.stderr.strip()}")
-    return json.loads(p.stdout)["walls"]
+    return solve(exe, case, ["--set", "model.kinematics=sheared"])["walls"]
 
 
 def main():
@@ -48,8 +45,7 @@ def main():
     print("| case | V_a/(omega r_b) | " + " | ".join(SURFACES) + " |")
     print("|---|---|" + "---|" * len(SURFACES))
     for name in names:
-        with open(os.path.join(HERE, name, "summary.json")) as f:
-            s = json.load(f)
+        s = read_summary(os.path.join(HERE, name))
         m = model_walls(exe, name)
         cells = []
         for w in SURFACES:
